@@ -84,17 +84,29 @@ pub struct RenderedImage {
 }
 
 impl RenderedImage {
-    /// `rendered NAME WxH spp=N seconds=S msamples_per_s=X backend=B`.
+    /// `rendered NAME WxH spp=N seconds=S msamples_per_s=X rays=R mrays_per_s=Y backend=B`:
+    /// wall-clock render seconds (no parsing, building or writing), samples
+    /// (pixels × spp) and traced rays (camera, bounce and shadow rays) per second.
     pub fn summary(&self) -> String {
         let samples = self.width as f64 * self.height as f64 * self.spp as f64;
-        let rate = if self.seconds > 0.0 {
-            samples / self.seconds / 1e6
-        } else {
-            0.0
+        let per_second = |n: f64| {
+            if self.seconds > 0.0 {
+                n / self.seconds / 1e6
+            } else {
+                0.0
+            }
         };
         let mut line = format!(
-            "rendered {} {}x{} spp={} seconds={:.3} msamples_per_s={:.3} backend={}",
-            self.name, self.width, self.height, self.spp, self.seconds, rate, self.backend
+            "rendered {} {}x{} spp={} seconds={:.3} msamples_per_s={:.3} rays={} mrays_per_s={:.3} backend={}",
+            self.name,
+            self.width,
+            self.height,
+            self.spp,
+            self.seconds,
+            per_second(samples),
+            self.stats.rays,
+            per_second(self.stats.rays as f64),
+            self.backend
         );
         if self.stats.nonfinite_samples > 0 {
             line += &format!(" nonfinite_samples={}", self.stats.nonfinite_samples);
