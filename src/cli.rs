@@ -9,7 +9,7 @@ use crate::bsdf::SamplingStrategy;
 use crate::camera::{Camera, CameraDesc};
 use crate::compare;
 use crate::integrator::debug::{Debug, DebugMode};
-use crate::integrator::path::{PathOverrides, PathTracer};
+use crate::integrator::path::{PathOverrides, PathTracer, Roulette};
 use crate::integrator::whitted::Whitted;
 use crate::integrator::{Integrator, IntegratorDesc, PathTracingParams, RenderContext};
 use crate::render::{self, RenderOptions};
@@ -115,6 +115,10 @@ pub struct RenderArgs {
     /// Path tracer: direction sampling strategy.
     #[arg(long, value_enum)]
     pub sampling: Option<SamplingArg>,
+    /// Path tracer: Russian-roulette rule (default: course, or unbiased when paths
+    /// are never truncated, e.g. `--max-depth 4294967295`).
+    #[arg(long, value_enum)]
+    pub rr_rule: Option<RouletteArg>,
     /// Render every camera with this integrator instead of the scene's choice.
     #[arg(long, value_enum)]
     pub integrator: Option<IntegratorArg>,
@@ -128,6 +132,14 @@ pub enum SamplingArg {
     Uniform,
     Cosine,
     Brdf,
+}
+
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum RouletteArg {
+    /// The course's rule, which the official references follow (biased bright).
+    Course,
+    /// Unbiased: survive with the path throughput, divide by it.
+    Unbiased,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -357,6 +369,10 @@ fn path_overrides(args: &RenderArgs) -> PathOverrides {
             SamplingArg::Uniform => SamplingStrategy::Uniform,
             SamplingArg::Cosine => SamplingStrategy::Cosine,
             SamplingArg::Brdf => SamplingStrategy::Brdf,
+        }),
+        roulette: args.rr_rule.map(|r| match r {
+            RouletteArg::Course => Roulette::Course,
+            RouletteArg::Unbiased => Roulette::Unbiased,
         }),
     }
 }

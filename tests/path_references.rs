@@ -6,8 +6,8 @@
 use ember::accel::{self, Backend};
 use ember::camera::CameraDesc;
 use ember::compare::{RgbImage, compare, read_image};
-use ember::integrator::path::{PathOverrides, PathTracer};
-use ember::integrator::{IntegratorDesc, RenderContext};
+use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
+use ember::integrator::{IntegratorDesc, PathTracingParams, RenderContext};
 use ember::render::scene_lights as build_lights;
 use ember::render::{RenderOptions, render_camera};
 use ember::scene::{LoadOptions, Scene, load};
@@ -126,12 +126,115 @@ fn diffuse_nee_matches_its_reference() {
     assert!(mre < 0.06, "block_mre {mre}");
 }
 
-/// Russian roulette: paths are not cut at MaxRecursionDepth, so the render
-/// converges to the untruncated transport (here ×1.08 over the 3-bounce plain
-/// render). The official RR references are ×1.48 over plain — brighter than the
-/// untruncated transport can be — so they are only reported, not asserted.
+/// Median over `block`-pixel blocks of our block luminance over the reference's,
+/// leaving out blocks where the reference sees the emitter (luminance > 10).
+/// Robust to the heavy-tailed noise of the course's Russian roulette, which makes
+/// the mean brightness of a 100-spp reference uncertain by several per cent.
+fn median_block_ratio(ours: &RgbImage, reference: &RgbImage, block: usize) -> f64 {
+    let lum = |p: glam::Vec3| (0.2126 * p.x + 0.7152 * p.y + 0.0722 * p.z) as f64;
+    let (a, b) = (shrink(ours, block), shrink(reference, block));
+    let mut r: Vec<f64> = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .filter(|(_, q)| lum(**q) < 10.0)
+        .map(|(p, q)| lum(*p) / lum(*q).max(1e-6))
+        .collect();
+    r.sort_by(f64::total_cmp);
+    r[r.len() / 2]
+}
+
+/// `(median block ratio, block_mre)` of a Russian-roulette camera against its
+/// reference with the given roulette rule.
+fn roulette_against_reference(
+    file: &str,
+    image_name: &str,
+    spp: u32,
+    roulette: Roulette,
+) -> Option<(f64, f64)> {
+    let dir = scenes()?.join("course-2019/hw6/pathTracing");
+    let scene = load(&dir.join(file), &LoadOptions::default())
+        .unwrap()
+        .scene;
+    let camera = scene
+        .cameras
+        .iter()
+        .find(|c| c.image_name == image_name)
+        .unwrap();
+    let ov = PathOverrides {
+        roulette: Some(roulette),
+        ..Default::default()
+    };
+    let ours = render(&scene, camera, spp, ov);
+    let reference = shrink(&read_image(&dir.join(image_name)).unwrap(), SHRINK);
+    let c = compare(&ours, &reference, 8).unwrap();
+    let m = median_block_ratio(&ours, &reference, 8);
+    eprintln!(
+        "{image_name} ({roulette:?}): median block ratio {m:.4} lum_ratio {:.4} block_mre {:.4}",
+        c.lum_ratio, c.block_mre
+    );
+    Some((m, c.block_mre))
+}
+
+/// Russian roulette as the course's references do it (the `Course` rule, see
+/// `integrator::path`), which is also what a camera asking for it gets by
+/// default; the unbiased rule (×0.6–0.8 here) must not match. Many samples: our
+/// blocks must average nearly as many paths as the reference's for their medians
+/// to agree (at 256 spp the course rule's median ratio is 0.94).
 #[test]
-fn diffuse_russian_roulette_is_not_truncated() {
+fn russian_roulette_variants_match_their_references() {
+    let cases = [
+        (
+            "cornellbox_jaroslav_path_diffuse.xml",
+            "diffuse_next_importance_russian.exr",
+            2048,
+            0.05,
+        ),
+        (
+            "cornellbox_jaroslav_path_glass.xml",
+            "glass_next_russian.exr",
+            2048,
+            0.05,
+        ),
+        (
+            "cornellbox_jaroslav_path_diffuse.xml",
+            "diffuse_importance_russian.exr",
+            4096,
+            0.08,
+        ),
+    ];
+    assert_eq!(PathOverrides::default().roulette, None);
+    let rr = PathTracingParams {
+        russian_roulette: true,
+        ..Default::default()
+    };
+    let t = PathTracer::new(rr, 3, &PathOverrides::default());
+    assert_eq!(t.roulette, Roulette::Course);
+    // (Without NEE the noise is heavier-tailed: looser bounds.)
+    for (file, name, spp, tol) in cases {
+        let Some((ratio, mre)) = roulette_against_reference(file, name, spp, Roulette::Course)
+        else {
+            return;
+        };
+        let (unbiased, _) =
+            roulette_against_reference(file, name, spp, Roulette::Unbiased).unwrap();
+        assert!(
+            (ratio - 1.0).abs() < tol,
+            "{name}: median block ratio {ratio}"
+        );
+        assert!(mre < 2.0 * tol, "{name}: block_mre {mre}");
+        assert!(
+            unbiased < 0.85,
+            "{name}: unbiased median block ratio {unbiased}"
+        );
+    }
+}
+
+/// Unbiased Russian roulette: paths are not cut at MaxRecursionDepth, so the
+/// render converges to the untruncated transport (here ×1.08 over the 3-bounce
+/// plain render).
+#[test]
+fn unbiased_russian_roulette_is_not_truncated() {
     let Some(dir) = scenes() else { return };
     let dir = dir.join("course-2019/hw6/pathTracing");
     let scene = load(
@@ -145,7 +248,11 @@ fn diffuse_russian_roulette_is_not_truncated() {
         .iter()
         .find(|c| c.image_name == "diffuse_importance_russian.exr")
         .unwrap();
-    let rr = render(&scene, camera, 256, PathOverrides::default());
+    let unbiased = PathOverrides {
+        roulette: Some(Roulette::Unbiased),
+        ..Default::default()
+    };
+    let rr = render(&scene, camera, 256, unbiased);
     let deep = render(
         &scene,
         camera,
@@ -167,9 +274,7 @@ fn diffuse_russian_roulette_is_not_truncated() {
     );
     let c = compare(&rr, &deep, 8).unwrap();
     let p = compare(&rr, &plain, 8).unwrap();
-    let reference = shrink(&read_image(&dir.join(&camera.image_name)).unwrap(), SHRINK);
-    let r = compare(&rr, &reference, 8).unwrap();
-    eprintln!("rr vs depth 40: {c:?}; rr vs plain: {p:?}; rr vs reference: {r:?}");
+    eprintln!("unbiased rr vs depth 40: {c:?}; vs plain: {p:?}");
     assert!((c.lum_ratio - 1.0).abs() < 0.03, "{c:?}");
     assert!(p.lum_ratio > 1.04, "{p:?}");
 }

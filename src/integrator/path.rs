@@ -18,9 +18,42 @@
 //! `MaxRecursionDepth` counts bounces. Without Russian roulette the path stops at
 //! the vertex reached after `max_depth` bounces; that vertex still counts its
 //! emission and, with NEE, still gathers direct light. With Russian roulette the
-//! path is not cut: from depth `rr_depth` (the scene's `MaxRecursionDepth`) on,
-//! it survives each bounce with probability `min(1, max component of β)` and `β`
-//! is divided by it.
+//! path is not cut at `MaxRecursionDepth` (2022 `hw6.tex`: "the scene results
+//! shared with you do not implement [the combination with the maximum depth] —
+//! only the direct application of Russian roulette is shown").
+//!
+//! Russian roulette comes in two rules ([`Roulette`]):
+//!
+//! * **Course** (what a camera asking for `RussianRoulette` gets; it reproduces
+//!   the official references, which are ×1.3–1.4 brighter than the converged
+//!   transport). The path carries a *potential* `P`, starting at (1, 1, 1) and
+//!   multiplied at every bounce by the surface's reflectance (2019 `hw6.md`: "after
+//!   bouncing off a surface with a reflectance of (0.2, 0.4, 0.6), its potential
+//!   will be reduced by these factors") times the cosine at the sampled direction,
+//!   `(kd + ks)·cos θi` (delta branches: their weight), whatever the sampling
+//!   strategy, and never divided by earlier survival probabilities. At every vertex, after its own
+//!   emission and light sample `E` are counted, the path survives with
+//!   `q = min(1, mean of P's channels)`. A killed path keeps `E`; a surviving one
+//!   divides the whole vertex estimate by `q` — the continuation *and* `E` (2022
+//!   `hw6.tex`: `F' = F / q`, `F` the vertex's estimate). Expected value of a
+//!   vertex: `(2 − q)·E + continuation`, biased bright where the potential is low.
+//!   The light sample is MIS-weighted as in the other variants. The 2019 text
+//!   says "the maximum of the RGB channel's potential"; the channel mean fits
+//!   the references a little better (median 32-pixel block ratio to the eight
+//!   references 0.96–1.01, against 0.95–0.99 for the maximum, at 100 spp and full
+//!   size; the maximum also kills too few paths: 40% black pixels on the lower
+//!   half of `diffuse_importance_russian`, against the reference's and the
+//!   mean's 46%). Rejected readings, each rendered against the references:
+//!   unbiased roulette (0.73–0.83 of their brightness); roulette only from
+//!   `MaxRecursionDepth` on (0.76); `q` from the sample weights `f·cos/pdf`
+//!   (uniform variants 0.77); `q` from the BRDF values `f·cos θ` without the
+//!   factor π (the 2022 wording; right brightness but too many killed paths:
+//!   median pixels 10% too dark, tails too heavy); the potential without the
+//!   cosine (NEE variants 0.96); NEE without MIS (pixel quantiles further off).
+//! * **Unbiased** (the converged mode, [`PathOverrides::converged`]): from depth
+//!   `rr_depth` (the scene's `MaxRecursionDepth`) on, survive with
+//!   `q = min(1, max component of β)` and divide `β` by `q`; the vertex's own
+//!   terms are not touched.
 //!
 //! Delta lobes (mirror, dielectric, conductor) are followed by sampling one
 //! branch; a ray travelling inside a dielectric is attenuated by Beer's law
@@ -41,6 +74,16 @@ use glam::Vec3;
 /// Safety cap on bounces for paths that are not truncated.
 pub const MAX_BOUNCES: u32 = 1024;
 
+/// How Russian roulette terminates and compensates paths (module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Roulette {
+    /// The course's rule (reproduces the official references; biased).
+    #[default]
+    Course,
+    /// Survive with `q = max β` from `rr_depth` on, `β /= q` (unbiased).
+    Unbiased,
+}
+
 /// Command-line overrides of a camera's path-tracing parameters.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PathOverrides {
@@ -50,15 +93,19 @@ pub struct PathOverrides {
     pub rr: Option<bool>,
     /// Force one strategy for every smooth BSDF.
     pub sampling: Option<SamplingStrategy>,
+    /// Russian-roulette rule; default: [`Roulette::Unbiased`] for paths that are
+    /// never truncated (`max_depth == Some(u32::MAX)`), else [`Roulette::Course`].
+    pub roulette: Option<Roulette>,
 }
 
 impl PathOverrides {
-    /// Converged mode: no truncation, Russian roulette on (every variant then
-    /// estimates the same, complete light transport).
+    /// Converged mode: no truncation, unbiased Russian roulette on (every variant
+    /// then estimates the same, complete light transport).
     pub fn converged() -> Self {
         PathOverrides {
             max_depth: Some(u32::MAX),
             rr: Some(true),
+            roulette: Some(Roulette::Unbiased),
             ..Default::default()
         }
     }
@@ -69,10 +116,13 @@ impl PathOverrides {
 pub struct PathTracer {
     /// Bounces after which a path without Russian roulette stops (`None`: never).
     pub max_depth: Option<u32>,
-    /// Depth from which Russian roulette runs.
+    /// Depth from which unbiased Russian roulette runs (the course rule runs
+    /// from the first vertex).
     pub rr_depth: u32,
     pub nee: bool,
     pub rr: bool,
+    /// The rule Russian roulette follows when `rr` is on.
+    pub roulette: Roulette,
     /// Cosine / BRDF sampling instead of uniform (the course's `ImportanceSampling`).
     pub importance: bool,
     /// A strategy forced for every vertex (overrides `importance`).
@@ -82,7 +132,7 @@ pub struct PathTracer {
 impl PathTracer {
     /// A path tracer for a camera with `params` in a scene with
     /// `MaxRecursionDepth` `scene_depth`, after `overrides`. A path that is never
-    /// truncated always gets Russian roulette (from `scene_depth` on).
+    /// truncated always gets Russian roulette, unbiased unless overridden.
     pub fn new(params: PathTracingParams, scene_depth: u32, overrides: &PathOverrides) -> Self {
         let depth = overrides.max_depth.unwrap_or(scene_depth);
         let max_depth = (depth != u32::MAX).then_some(depth);
@@ -92,6 +142,11 @@ impl PathTracer {
             rr_depth: scene_depth.min(depth),
             nee: overrides.nee.unwrap_or(params.next_event_estimation),
             rr,
+            roulette: overrides.roulette.unwrap_or(if max_depth.is_none() {
+                Roulette::Unbiased
+            } else {
+                Roulette::Course
+            }),
             importance: params.importance_sampling,
             sampling: overrides.sampling,
         }
@@ -131,6 +186,8 @@ impl PathTracer {
         let eps = scene.shadow_ray_epsilon;
         let mut l = Vec3::ZERO;
         let mut beta = Vec3::ONE;
+        // The course rule's potential: product of the reflectances bounced off.
+        let mut potential = Vec3::ONE;
         let mut ray = *camera_ray;
         let mut depth = 0u32;
         // Solid-angle pdf of the last BSDF sample, None after a delta bounce or
@@ -177,6 +234,8 @@ impl PathTracer {
                 l += beta * c;
                 break;
             }
+            // This vertex's own terms (emission, light sample), throughput included.
+            let mut own = Vec3::ZERO;
             // Emission of an emitter hit by this ray.
             if let Some(light) = lights.light_of_object(hit.object) {
                 let le = lights.object_le(light, si.front_face);
@@ -188,7 +247,7 @@ impl PathTracer {
                         }
                         _ => 1.0,
                     };
-                    l += beta * le * w;
+                    own += beta * le * w;
                 }
             }
             let bounce = self.may_bounce(depth);
@@ -197,18 +256,29 @@ impl PathTracer {
 
             // Next-event estimation.
             if self.nee && bsdf.has_smooth() {
-                l += beta * self.direct(ctx, &surf, strategy, bounce, ray.time, rng, stats);
+                own += beta * self.direct(ctx, &surf, strategy, bounce, ray.time, rng, stats);
             }
+            l += own;
 
             if !bounce {
                 break;
             }
-            if self.rr && depth >= self.rr_depth {
-                let q = max_component(beta).min(1.0);
-                if !exceeds(q, 0.0) || rng.next_f32() >= q {
-                    break;
+            if self.rr {
+                let q = match self.roulette {
+                    Roulette::Course => survival(potential),
+                    Roulette::Unbiased if depth >= self.rr_depth => max_component(beta).min(1.0),
+                    Roulette::Unbiased => 1.0,
+                };
+                if q < 1.0 {
+                    if !exceeds(q, 0.0) || rng.next_f32() >= q {
+                        break;
+                    }
+                    if self.roulette == Roulette::Course {
+                        // F' = F / q for the whole vertex estimate.
+                        l += own * (1.0 / q - 1.0);
+                    }
+                    beta /= q;
                 }
-                beta /= q;
             }
             let uc = rng.next_f32();
             let Some(bs) = bsdf.sample(si.wo, uc, rng.next_2d(), strategy) else {
@@ -218,6 +288,9 @@ impl PathTracer {
                 break;
             }
             beta *= bs.weight;
+            if self.rr && self.roulette == Roulette::Course {
+                potential *= reflectance(bsdf, &bs);
+            }
             prev_pdf = (!bs.delta).then_some(bs.pdf);
             prev_p = si.p;
             ray = offset_ray(si.p, si.ng, bs.wi, eps, f32::INFINITY, ray.time);
@@ -265,6 +338,29 @@ impl PathTracer {
             power_heuristic(pl, surf.bsdf.pdf(si.wo, ls.wi, strategy))
         };
         f * ls.li * (w / pl)
+    }
+}
+
+/// The course rule's survival probability for a path with `potential`: the mean
+/// of its channels, at most 1. (The 2019 text says the maximum channel; the
+/// references' brightness and pixel statistics fit the mean better, see the module
+/// docs.)
+#[inline]
+fn survival(potential: Vec3) -> f32 {
+    ((potential.x + potential.y + potential.z) / 3.0).min(1.0)
+}
+
+/// The factor a bounce multiplies the course rule's potential by: for a smooth
+/// sample the surface's reflectance coefficients times the cosine at the sampled
+/// direction, `(kd + ks)·cos θi` (θi from the shading normal), whatever the
+/// sampling strategy; for a delta branch its sample weight (`MirrorReflectance`;
+/// ≈ F + (1 − F) for a dielectric).
+#[inline]
+fn reflectance(bsdf: &crate::bsdf::Bsdf, bs: &crate::bsdf::BsdfSample) -> Vec3 {
+    if bs.delta {
+        bs.weight
+    } else {
+        (bsdf.kd + bsdf.ks) * bs.wi.dot(bsdf.frame.n).max(0.0)
     }
 }
 
@@ -316,17 +412,67 @@ mod tests {
         assert!(t.may_bounce(3) && t.may_bounce(50) && t.rr_depth == 3);
         assert_eq!(t.strategy(Vec3::ZERO), SamplingStrategy::Cosine);
         assert_eq!(t.strategy(Vec3::ONE), SamplingStrategy::Brdf);
+        assert_eq!(t.roulette, Roulette::Course);
         let c = PathTracer::new(p, 3, &PathOverrides::converged());
         assert!(c.max_depth.is_none() && c.rr && c.may_bounce(100) && !c.may_bounce(MAX_BOUNCES));
+        assert_eq!(c.roulette, Roulette::Unbiased);
+        let never_cut = PathOverrides {
+            max_depth: Some(u32::MAX),
+            ..Default::default()
+        };
+        assert_eq!(
+            PathTracer::new(rr, 3, &never_cut).roulette,
+            Roulette::Unbiased
+        );
+        let course = PathOverrides {
+            roulette: Some(Roulette::Course),
+            ..PathOverrides::converged()
+        };
+        assert_eq!(PathTracer::new(rr, 3, &course).roulette, Roulette::Course);
         let forced = PathOverrides {
             nee: Some(true),
             sampling: Some(SamplingStrategy::Cosine),
             max_depth: Some(5),
             rr: Some(false),
+            roulette: None,
         };
         let t = PathTracer::new(rr, 3, &forced);
         assert!(t.nee && !t.rr && t.max_depth == Some(5));
         assert_eq!(t.strategy(Vec3::ONE), SamplingStrategy::Cosine);
+    }
+
+    #[test]
+    fn course_survival_is_the_clamped_channel_mean() {
+        assert_eq!(survival(Vec3::ONE), 1.0);
+        assert!((survival(Vec3::new(0.8, 0.15, 0.15)) - 1.1 / 3.0).abs() < 1e-6);
+        assert_eq!(survival(Vec3::new(3.0, 0.0, 0.0)), 1.0);
+        assert_eq!(survival(Vec3::ZERO), 0.0);
+    }
+
+    #[test]
+    fn course_potential_factor_is_kd_cos_for_a_diffuse_surface() {
+        use crate::bsdf::{Bsdf, BsdfSample};
+        let kd = Vec3::new(0.8, 0.4, 0.2);
+        let bsdf = Bsdf {
+            kd,
+            ..Default::default()
+        };
+        let wi = Vec3::new(0.6, 0.0, 0.8);
+        let bs = BsdfSample {
+            wi,
+            weight: Vec3::ONE,
+            pdf: 1.0,
+            delta: false,
+            transmitted: false,
+        };
+        let r = reflectance(&bsdf, &bs);
+        assert!((r - kd * 0.8).abs().max_element() < 1e-5, "{r}");
+        let mirror = BsdfSample {
+            weight: Vec3::splat(0.9),
+            delta: true,
+            ..bs
+        };
+        assert_eq!(reflectance(&bsdf, &mirror), Vec3::splat(0.9));
     }
 
     #[test]
