@@ -4,7 +4,7 @@
 //! No input may make Ember panic; a panic that slips through is reported as an
 //! internal error with exit code 101 by Rust itself, and is a bug.
 
-use crate::accel::{self, Accel, Backend};
+use crate::accel::{self, Accel, Backend, Traversal};
 use crate::bsdf::SamplingStrategy;
 use crate::camera::{Camera, CameraDesc};
 use crate::compare;
@@ -56,6 +56,9 @@ pub enum Command {
         seed: u64,
         #[arg(long)]
         threads: Option<usize>,
+        /// Embree traversal mode.
+        #[arg(long, value_enum, default_value_t = Traversal::Fast)]
+        traversal: Traversal,
     },
     /// Render every camera of a scene (or one, with --camera).
     Render(RenderArgs),
@@ -82,6 +85,10 @@ pub struct RenderArgs {
     pub scene: PathBuf,
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
+    /// Embree traversal mode: `fast` (default) may let a ray slip through a
+    /// shared edge; `robust` is watertight and about 20 % slower.
+    #[arg(long, value_enum, default_value_t = Traversal::Fast)]
+    pub traversal: Traversal,
     /// Samples per pixel (overrides the camera's NumSamples).
     #[arg(long)]
     pub spp: Option<u32>,
@@ -164,7 +171,8 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             rays,
             seed,
             threads,
-        } => bench(&scene, backend, rays, seed, threads),
+            traversal,
+        } => bench(&scene, backend, traversal, rays, seed, threads),
         Command::Render(args) => render(&args),
         Command::Compare {
             image,
@@ -251,6 +259,7 @@ const BRUTE_FORCE_LIMIT: usize = 20_000;
 fn bench(
     path: &Path,
     backend: Option<Backend>,
+    traversal: Traversal,
     rays: usize,
     seed: u64,
     threads: Option<usize>,
@@ -268,7 +277,7 @@ fn bench(
     let ray_set = accel::bench::BenchRays::new(scene, rays, seed);
     for b in backends {
         let start = std::time::Instant::now();
-        let accel = build_accel(scene, Some(b))?;
+        let accel = build_accel(scene, Some(b), traversal)?;
         eprintln!("built {b} in {:.3} s", start.elapsed().as_secs_f64());
         let report = pool.install(|| accel::bench::bench_rays(accel.as_ref(), &ray_set));
         println!("{report}");
@@ -276,9 +285,18 @@ fn bench(
     Ok(0)
 }
 
-fn build_accel(scene: &Scene, backend: Option<Backend>) -> anyhow::Result<Box<dyn Accel>> {
+fn build_accel(
+    scene: &Scene,
+    backend: Option<Backend>,
+    traversal: Traversal,
+) -> anyhow::Result<Box<dyn Accel>> {
     let backend = backend.unwrap_or_else(Backend::default_available);
-    Ok(accel::build(backend, &scene.shapes, &scene.instances())?)
+    Ok(accel::build_with(
+        backend,
+        traversal,
+        &scene.shapes,
+        &scene.instances(),
+    )?)
 }
 
 fn render(args: &RenderArgs) -> anyhow::Result<i32> {
@@ -311,7 +329,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         "{}: the scene has no camera",
         args.scene.display()
     );
-    let accel = build_accel(scene, args.backend)?;
+    let accel = build_accel(scene, args.backend, args.traversal)?;
     let lights = render::scene_lights(scene);
     let ctx = RenderContext {
         scene,

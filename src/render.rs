@@ -13,6 +13,7 @@
 
 use crate::camera::{Camera, CameraDesc, CameraError, CameraSample, stratified_samples};
 use crate::film::{self, Film, FilmTile, Filter, OutputError};
+use crate::geometry::Ray;
 use crate::integrator::{Integrator, RenderContext, RenderStats};
 use crate::light::{Emitter, LightSet};
 use crate::math::{Rng, is_finite3};
@@ -222,7 +223,49 @@ pub fn render_camera(
     Ok(image)
 }
 
-/// Renders every pixel of `tile.rect` with its own random stream.
+/// Camera samples handed to the integrator at once: whole pixels are gathered
+/// until at least this many rays are pending, so that a pixel's (or a few
+/// neighbouring pixels') rays can be traced as coherent packets.
+const BATCH_RAYS: usize = 64;
+
+/// Samples waiting for the integrator: rays, their random streams and film positions.
+#[derive(Default)]
+struct SampleBatch {
+    rays: Vec<Ray>,
+    rngs: Vec<Rng>,
+    film: Vec<Vec2>,
+    radiance: Vec<Vec3>,
+}
+
+impl SampleBatch {
+    /// Traces the pending samples and splats them into `tile`.
+    fn flush(
+        &mut self,
+        ctx: &RenderContext<'_>,
+        integrator: &dyn Integrator,
+        tile: &mut FilmTile,
+        stats: &mut RenderStats,
+    ) {
+        self.radiance.clear();
+        self.radiance.resize(self.rays.len(), Vec3::ZERO);
+        integrator.li_batch(ctx, &self.rays, &mut self.rngs, stats, &mut self.radiance);
+        for (&p, &l) in self.film.iter().zip(&self.radiance) {
+            if is_finite3(l) {
+                tile.add_sample(p, l);
+            } else {
+                stats.nonfinite_samples += 1;
+            }
+        }
+        self.rays.clear();
+        self.rngs.clear();
+        self.film.clear();
+    }
+}
+
+/// Renders every pixel of `tile.rect`. Each pixel's stream draws its camera
+/// samples and one seed per sample; each sample's path then has a stream of
+/// its own, so the image depends neither on the thread count nor on how the
+/// integrator batches rays.
 fn render_tile(
     ctx: &RenderContext<'_>,
     cam: &Camera,
@@ -235,6 +278,7 @@ fn render_tile(
     let n = spp as usize;
     let (mut film_samples, mut lens_samples) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let mut times = Vec::with_capacity(n);
+    let mut batch = SampleBatch::default();
     let rect = tile.rect;
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
@@ -255,18 +299,25 @@ fn render_tile(
                 (0..spp).map(|i| ((i as f32 + rng.next_f32()) / spp as f32).min(ONE_MINUS_EPS)),
             );
             shuffle(&mut times, &mut rng);
-            for ((&film, &lens), &time) in film_samples.iter().zip(&lens_samples).zip(&times) {
+            let path_seed = (rng.next_u32() as u64) << 32 | rng.next_u32() as u64;
+            let pixel = Vec2::new(x as f32, y as f32);
+            for (i, ((&film, &lens), &time)) in film_samples
+                .iter()
+                .zip(&lens_samples)
+                .zip(&times)
+                .enumerate()
+            {
                 let sample = CameraSample { film, lens, time };
-                let ray = cam.generate_ray(x, y, &sample);
-                let l = integrator.li(ctx, &ray, &mut rng, &mut stats);
-                if is_finite3(l) {
-                    tile.add_sample(Vec2::new(x as f32, y as f32) + film, l);
-                } else {
-                    stats.nonfinite_samples += 1;
-                }
+                batch.rays.push(cam.generate_ray(x, y, &sample));
+                batch.rngs.push(Rng::new(path_seed, i as u64));
+                batch.film.push(pixel + film);
+            }
+            if batch.rays.len() >= BATCH_RAYS {
+                batch.flush(ctx, integrator, tile, &mut stats);
             }
         }
     }
+    batch.flush(ctx, integrator, tile, &mut stats);
     stats
 }
 

@@ -390,3 +390,65 @@ fn sampling_variants_agree_with_a_mesh_light() {
 fn sampling_variants_agree_with_an_ellipsoid_light() {
     variants_agree(&ellipsoid_light_scene(), None);
 }
+
+/// Tracing paths as one wave (packets, deferred shadow rays) gives every path
+/// exactly the value it has when traced alone with the same stream, for every
+/// variant, on both backends.
+#[test]
+fn batched_paths_equal_single_paths() {
+    let scene = mesh_light_scene();
+    let mut backends = vec![Backend::Bvh];
+    if cfg!(feature = "embree") {
+        backends.push(Backend::Embree);
+    }
+    for backend in backends {
+        let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
+        let lights = build_lights(&scene);
+        let ctx = RenderContext {
+            scene: &scene,
+            accel: accel.as_ref(),
+            lights: &lights,
+        };
+        for (is, nee, rr) in [
+            (false, false, false),
+            (true, true, false),
+            (true, true, true),
+        ] {
+            let t = tracer(is, nee, rr, 4, PathOverrides::default());
+            let mut rng = Rng::new(3, 4);
+            // More rays than one wave, and a count that is not a multiple of it.
+            let rays: Vec<Ray> = (0..150).map(|_| down_rays(&mut rng)).collect();
+            let mut batch_rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(9, i as u64)).collect();
+            let mut batched = vec![Vec3::ZERO; rays.len()];
+            let mut stats = RenderStats::default();
+            t.li_batch(&ctx, &rays, &mut batch_rngs, &mut stats, &mut batched);
+            let mut nonzero = 0;
+            for (i, ray) in rays.iter().enumerate() {
+                let mut rng = Rng::new(9, i as u64);
+                let single = t.li(&ctx, ray, &mut rng, &mut stats);
+                // The BVH answers a batch ray by ray: bit-identical. Embree's
+                // packet kernels may round t in the last bits, which can move a
+                // path's vertices by as much.
+                let same = match backend {
+                    Backend::Embree => {
+                        (single - batched[i]).abs().max_element()
+                            <= 1e-4 * single.max_element().max(1.0)
+                    }
+                    _ => single == batched[i],
+                };
+                assert!(
+                    same,
+                    "{backend} path {i} (is {is} nee {nee} rr {rr}): {single} vs {}",
+                    batched[i]
+                );
+                nonzero += (single != Vec3::ZERO) as usize;
+            }
+            // Without NEE few paths find the light; with it most do.
+            let expected = if nee { 100 } else { 1 };
+            assert!(
+                nonzero >= expected,
+                "{backend}: only {nonzero} paths carry light"
+            );
+        }
+    }
+}

@@ -295,3 +295,84 @@ fn background_texture_fills_the_screen_top_left_first() {
         assert_close(*got, *want, 0.01);
     }
 }
+
+/// The batched classic tracer (camera packets, one batch of shadow rays)
+/// gives every sample the value the single-ray tracer gives it with the same
+/// stream: area-light sampling, mirror and glass recursion, misses.
+#[test]
+fn batched_samples_equal_single_samples() {
+    use ember::geometry::Ray;
+    use ember::integrator::RenderStats;
+    use ember::math::Rng;
+    let mut s = scene();
+    s.ambient_light = Vec3::splat(2.0);
+    add_sphere(
+        &mut s,
+        Vec3::new(-1.2, 0.0, -5.0),
+        1.0,
+        diffuse(0.5, 0.1),
+        None,
+    );
+    let mirror = Material {
+        kind: MaterialKind::Mirror,
+        mirror: Vec3::splat(0.8),
+        ..diffuse(0.2, 0.1)
+    };
+    add_sphere(&mut s, Vec3::new(1.2, 0.0, -5.0), 1.0, mirror, None);
+    let glass = Material {
+        kind: MaterialKind::Dielectric,
+        refraction_index: 1.5,
+        absorption_coefficient: Vec3::splat(0.1),
+        ..diffuse(0.0, 0.0)
+    };
+    add_sphere(&mut s, Vec3::new(0.0, 1.2, -4.0), 0.6, glass, None);
+    s.lights.push(LightDesc::Area {
+        center: Vec3::new(0.0, 4.0, -4.0),
+        edge_u: Vec3::new(2.0, 0.0, 0.0),
+        edge_v: Vec3::new(0.0, 0.0, 2.0),
+        radiance: Vec3::splat(300.0),
+    });
+    s.lights.push(LightDesc::Point {
+        position: Vec3::new(3.0, 3.0, 0.0),
+        intensity: Vec3::splat(900.0),
+    });
+    let mut backends = vec![Backend::Bvh];
+    if cfg!(feature = "embree") {
+        backends.push(Backend::Embree);
+    }
+    for backend in backends {
+        let accel = accel::build(backend, &s.shapes, &s.instances()).unwrap();
+        let lights = scene_lights(&s);
+        let ctx = RenderContext {
+            scene: &s,
+            accel: accel.as_ref(),
+            lights: &lights,
+        };
+        let mut rng = Rng::new(1, 1);
+        let rays: Vec<Ray> = (0..200)
+            .map(|_| {
+                let d = Vec3::new(rng.next_f32() - 0.5, rng.next_f32() - 0.4, -1.0);
+                Ray::new(Vec3::ZERO, d.normalize())
+            })
+            .collect();
+        let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(5, i as u64)).collect();
+        let mut batched = vec![Vec3::ZERO; rays.len()];
+        let mut stats = RenderStats::default();
+        whitted().li_batch(&ctx, &rays, &mut rngs, &mut stats, &mut batched);
+        let mut lit = 0;
+        for (i, ray) in rays.iter().enumerate() {
+            let single = whitted().li(&ctx, ray, &mut Rng::new(5, i as u64), &mut stats);
+            let same = match backend {
+                // Embree's packet kernels may round t in the last bits.
+                Backend::Embree => {
+                    (single - batched[i]).abs().max_element()
+                        <= 1e-3 * single.max_element().max(1.0)
+                }
+                _ => single == batched[i],
+            };
+            assert!(same, "{backend} sample {i}: {single} vs {}", batched[i]);
+            lit += (single != s.background && single.max_element() > 3.0) as usize;
+        }
+        assert!(lit > 20, "{backend}: only {lit} lit samples");
+    }
+}

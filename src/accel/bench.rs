@@ -27,6 +27,11 @@ pub struct BenchReport {
     pub camera_mrays_per_s: f64,
     /// Million `occluded` queries per second, incoherent rays.
     pub occluded_mrays_per_s: f64,
+    /// Million closest-hit queries per second, camera rays traced as batches
+    /// of [`BATCH`] (`Accel::intersect_batch`, coherent).
+    pub camera_batch_mrays_per_s: f64,
+    /// The same for incoherent rays (`Accel::intersect_batch`, not coherent).
+    pub incoherent_batch_mrays_per_s: f64,
     /// Fraction of incoherent / camera rays that hit something (a sanity check:
     /// a benchmark of rays that all miss measures little).
     pub incoherent_hit_fraction: f64,
@@ -40,10 +45,25 @@ impl fmt::Display for BenchReport {
             "bench backend={} rays={} kind=incoherent mrays_per_s={:.3}",
             self.backend, self.rays, self.incoherent_mrays_per_s
         )?;
-        write!(
+        writeln!(
             f,
             "bench backend={} rays={} kind=camera mrays_per_s={:.3}",
             self.backend, self.rays, self.camera_mrays_per_s
+        )?;
+        writeln!(
+            f,
+            "bench backend={} rays={} kind=occluded mrays_per_s={:.3}",
+            self.backend, self.rays, self.occluded_mrays_per_s
+        )?;
+        writeln!(
+            f,
+            "bench backend={} rays={} kind=camera_batch mrays_per_s={:.3}",
+            self.backend, self.rays, self.camera_batch_mrays_per_s
+        )?;
+        write!(
+            f,
+            "bench backend={} rays={} kind=incoherent_batch mrays_per_s={:.3}",
+            self.backend, self.rays, self.incoherent_batch_mrays_per_s
         )
     }
 }
@@ -85,7 +105,14 @@ pub fn bench_rays(accel: &dyn Accel, rays: &BenchRays) -> BenchReport {
     let (inc, inc_hits) = throughput(&rays.incoherent, |r| accel.intersect(r).is_some());
     let (cam, cam_hits) = throughput(&rays.camera, |r| accel.intersect_coherent(r).is_some());
     let (occ, _) = throughput(&rays.incoherent, |r| accel.occluded(r));
+    let (cam_packets, _) =
+        batch_throughput(&rays.camera, |c, out| accel.intersect_batch(c, out, true));
+    let (inc_packets, _) = batch_throughput(&rays.incoherent, |c, out| {
+        accel.intersect_batch(c, out, false)
+    });
     BenchReport {
+        camera_batch_mrays_per_s: cam_packets,
+        incoherent_batch_mrays_per_s: inc_packets,
         backend: accel.name(),
         rays: rays.incoherent.len(),
         incoherent_mrays_per_s: inc,
@@ -94,6 +121,44 @@ pub fn bench_rays(accel: &dyn Accel, rays: &BenchRays) -> BenchReport {
         incoherent_hit_fraction: inc_hits,
         camera_hit_fraction: cam_hits,
     }
+}
+
+/// Rays per batch in [`bench_rays`]' batch measurements (one Embree packet).
+pub const BATCH: usize = 16;
+
+/// Best-of-3 Mrays/s for `query` answering batches of [`BATCH`] rays, and the
+/// fraction of hits.
+pub fn batch_throughput(
+    rays: &[Ray],
+    query: impl Fn(&[Ray], &mut [Option<super::Hit>]) + Sync,
+) -> (f64, f64) {
+    if rays.is_empty() {
+        return (0.0, 0.0);
+    }
+    let run = || {
+        rays.par_chunks(CHUNK)
+            .map(|c| {
+                let mut out = [None; BATCH];
+                c.chunks(BATCH)
+                    .map(|b| {
+                        query(b, &mut out[..b.len()]);
+                        out[..b.len()].iter().filter(|h| h.is_some()).count()
+                    })
+                    .sum::<usize>()
+            })
+            .sum::<usize>()
+    };
+    let hits = run();
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let start = Instant::now();
+        std::hint::black_box(run());
+        best = best.min(start.elapsed().as_secs_f64());
+    }
+    (
+        rays.len() as f64 / best.max(1e-9) / 1e6,
+        hits as f64 / rays.len() as f64,
+    )
 }
 
 /// Best-of-3 Mrays/s for `query` over `rays`, and the fraction it returned true.

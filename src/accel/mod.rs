@@ -41,6 +41,26 @@ pub trait Accel: Send + Sync {
     fn intersect_coherent(&self, ray: &Ray) -> Option<Hit> {
         self.intersect(ray)
     }
+    /// Closest hits of a batch: `out[i] = intersect(&rays[i])` for
+    /// `i < min(rays.len(), out.len())`. `coherent` says the rays are alike
+    /// (same region, similar directions), so a backend may trace them as packets.
+    fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
+        for (slot, ray) in out.iter_mut().zip(rays) {
+            *slot = if coherent {
+                self.intersect_coherent(ray)
+            } else {
+                self.intersect(ray)
+            };
+        }
+    }
+    /// Occlusion of a batch: `out[i] = occluded(&rays[i])`; `coherent` as in
+    /// [`intersect_batch`](Self::intersect_batch).
+    fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], coherent: bool) {
+        let _ = coherent;
+        for (slot, ray) in out.iter_mut().zip(rays) {
+            *slot = self.occluded(ray);
+        }
+    }
     /// Backend name as the CLI prints it: `embree`, `bvh` or `brute`.
     fn name(&self) -> &'static str;
 }
@@ -85,18 +105,46 @@ pub enum AccelError {
     InvalidGeometry(String),
 }
 
-/// Builds the chosen backend over `shapes` placed by `instances`.
-/// Instance `i` is reported as `Hit::object == i`.
+/// How Embree traverses: watertight or fast (see [`embree::EmbreeAccel::with_mode`]).
+/// The BVH and brute force have one mode and ignore it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum Traversal {
+    /// `RTC_SCENE_FLAG_ROBUST`: no ray slips through shared edges; what the
+    /// cross-check uses.
+    Robust,
+    /// Embree's default, faster kernels: what renders use unless asked.
+    #[default]
+    Fast,
+}
+
+/// Builds the chosen backend over `shapes` placed by `instances`, Embree in
+/// robust mode. Instance `i` is reported as `Hit::object == i`.
 pub fn build(
     backend: Backend,
     shapes: &[Shape],
     instances: &[Instance],
 ) -> Result<Box<dyn Accel>, AccelError> {
+    build_with(backend, Traversal::Robust, shapes, instances)
+}
+
+/// [`build`] with Embree's traversal mode chosen.
+pub fn build_with(
+    backend: Backend,
+    traversal: Traversal,
+    shapes: &[Shape],
+    instances: &[Instance],
+) -> Result<Box<dyn Accel>, AccelError> {
+    #[cfg(not(feature = "embree"))]
+    let _ = traversal;
     match backend {
         Backend::Brute => Ok(Box::new(brute::BruteForce::new(shapes, instances)?)),
         Backend::Bvh => Ok(Box::new(bvh::Bvh::new(shapes, instances)?)),
         #[cfg(feature = "embree")]
-        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::new(shapes, instances)?)),
+        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::with_mode(
+            shapes,
+            instances,
+            traversal == Traversal::Robust,
+        )?)),
         #[cfg(not(feature = "embree"))]
         Backend::Embree => Err(AccelError::EmbreeUnavailable),
     }

@@ -103,6 +103,20 @@ impl SmoothBrdf {
         if !(co > 0.0 && ci > 0.0) {
             return Vec3::ZERO;
         }
+        if self.ks == Vec3::ZERO && self.kind != BrdfKind::TorranceSparrow {
+            // Diffuse only (the common case): skip the lobe's half vector and powf.
+            let kd = if self.diffuse_without_pi() {
+                self.kd
+            } else {
+                self.kd * INV_PI
+            };
+            let v = kd * ci;
+            return if v.is_finite() {
+                v.max(Vec3::ZERO)
+            } else {
+                Vec3::ZERO
+            };
+        }
         let p = self.exponent;
         let v = match self.kind {
             BrdfKind::OriginalPhong => self.kd * ci + self.ks * cos_r(wo, wi).powf(p),

@@ -243,6 +243,14 @@ impl Bsdf {
         if !(wo.dot(self.ng) > 0.0) {
             return None;
         }
+        if self.specular.is_none() {
+            // No specular branch to choose against: the smooth part, if any.
+            return if self.has_smooth() {
+                self.sample_smooth(wo, u, strategy, 1.0)
+            } else {
+                None
+            };
+        }
         let ws = self.smooth_pick_weight();
         let (branches, count) = match &self.specular {
             Some(lobe) => {

@@ -57,4 +57,22 @@ pub trait Integrator: Sync {
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3;
+
+    /// Radiance along each of `rays` into `out`, path `i` drawing only from
+    /// `rngs[i]`: the same values as calling [`li`](Self::li) per ray (so the
+    /// image does not depend on batching). The rays are usually a pixel's
+    /// samples, or a few neighbouring pixels', which lets integrators trace
+    /// them as packets.
+    fn li_batch(
+        &self,
+        ctx: &RenderContext<'_>,
+        rays: &[Ray],
+        rngs: &mut [Rng],
+        stats: &mut RenderStats,
+        out: &mut [Vec3],
+    ) {
+        for ((ray, rng), o) in rays.iter().zip(rngs.iter_mut()).zip(out.iter_mut()) {
+            *o = self.li(ctx, ray, rng, stats);
+        }
+    }
 }

@@ -31,6 +31,7 @@
 use super::rays::{offset_ray, shadow_ray};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, PathTracingParams, RenderContext, RenderStats};
+use crate::accel::Hit;
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::light::exceeds;
@@ -119,119 +120,275 @@ impl PathTracer {
         self.rr || self.max_depth.is_none_or(|d| depth < d)
     }
 
-    fn trace(
+    /// Traces `rays.len()` (at most [`WAVE`]) paths together, one bounce per
+    /// step for all live paths: their rays go to the accelerator as one batch
+    /// (coherent for camera rays), and so do the shadow rays of the step.
+    /// Path `i` draws only from `rngs[i]` and in the same order as a path
+    /// traced alone, so batching does not change any path's value.
+    fn trace_wave(
         &self,
         ctx: &RenderContext<'_>,
-        camera_ray: &Ray,
-        rng: &mut Rng,
+        rays: &[Ray],
+        rngs: &mut [Rng],
         stats: &mut RenderStats,
-    ) -> Vec3 {
-        let scene = ctx.scene;
-        let lights = ctx.lights;
-        let eps = scene.shadow_ray_epsilon;
-        let mut l = Vec3::ZERO;
-        let mut beta = Vec3::ONE;
-        let mut ray = *camera_ray;
+        out: &mut [Vec3],
+    ) {
+        let n = rays.len().min(WAVE).min(rngs.len()).min(out.len());
+        let mut paths = [PathState::default(); WAVE];
+        for (p, ray) in paths.iter_mut().zip(&rays[..n]) {
+            *p = PathState::new(*ray);
+        }
+        let mut live = [0u8; WAVE];
+        let mut live_count = n;
+        for (i, slot) in live[..n].iter_mut().enumerate() {
+            *slot = i as u8;
+        }
+        let mut wave_rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
+        let mut hits = [None; WAVE];
+        let mut shadow = ShadowQueue::default();
         let mut depth = 0u32;
-        // Solid-angle pdf of the last BSDF sample, None after a delta bounce or
-        // for the camera ray (emission then counts with full weight).
-        let mut prev_pdf: Option<f32> = None;
-        let mut prev_p = ray.origin;
-        loop {
-            stats.rays += 1;
-            let hit = if depth == 0 {
-                ctx.accel.intersect_coherent(&ray)
-            } else {
-                ctx.accel.intersect(&ray)
-            };
-            let Some(hit) = hit else {
-                let le = if lights.environment().is_some() {
-                    lights.environment_le(ray.dir)
-                } else if depth == 0 {
-                    scene.background
-                } else {
-                    Vec3::ZERO
-                };
-                if le != Vec3::ZERO {
-                    let w = match (prev_pdf, lights.environment()) {
-                        (Some(pb), Some(env)) if self.nee => {
-                            let pl = lights.pmf(env) * lights.environment_pdf(ray.dir);
-                            power_heuristic(pb, pl)
-                        }
-                        _ => 1.0,
-                    };
-                    l += beta * le * w;
-                }
-                break;
-            };
-            let surf = surface_at(scene, &ray, &hit);
-            let si = &surf.si;
-            // Beer's law for the segment just travelled inside a dielectric.
-            if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
-                let c = surf.material.absorption_coefficient;
-                if c != Vec3::ZERO {
-                    beta *= (-c * (hit.t * ray.dir.length())).exp();
+        while live_count > 0 {
+            for (r, &i) in wave_rays.iter_mut().zip(&live[..live_count]) {
+                *r = paths[i as usize].ray;
+            }
+            stats.rays += live_count as u64;
+            ctx.accel.intersect_batch(
+                &wave_rays[..live_count],
+                &mut hits[..live_count],
+                depth == 0,
+            );
+            shadow.clear();
+            for (k, &i) in live[..live_count].iter().enumerate() {
+                let i = i as usize;
+                self.step(ctx, &mut paths[i], hits[k], i, &mut rngs[i], &mut shadow);
+            }
+            // Shadow rays from camera-ray hits of neighbouring samples are coherent.
+            shadow.resolve(ctx, &mut paths, stats, depth == 0);
+            // Keep the live paths, in order.
+            let mut kept = 0;
+            for k in 0..live_count {
+                let i = live[k];
+                if paths[i as usize].alive {
+                    live[kept] = i;
+                    kept += 1;
                 }
             }
-            if let Some(c) = surf.replace_all {
-                l += beta * c;
-                break;
-            }
-            // Emission of an emitter hit by this ray.
-            if let Some(light) = lights.light_of_object(hit.object) {
-                let le = lights.object_le(light, si.front_face);
-                if le != Vec3::ZERO {
-                    let w = match prev_pdf {
-                        Some(pb) if self.nee => {
-                            let pl = lights.pmf(light) * lights.pdf_li(light, prev_p, si.p, si.ng);
-                            power_heuristic(pb, pl)
-                        }
-                        _ => 1.0,
-                    };
-                    l += beta * le * w;
-                }
-            }
-            let bounce = self.may_bounce(depth);
-            let bsdf = &surf.bsdf;
-            let strategy = self.strategy(bsdf.ks);
-
-            // Next-event estimation.
-            if self.nee && bsdf.has_smooth() {
-                l += beta * self.direct(ctx, &surf, strategy, bounce, ray.time, rng, stats);
-            }
-
-            if !bounce {
-                break;
-            }
-            if self.rr && depth >= self.rr_depth {
-                let q = max_component(beta).min(1.0);
-                if !exceeds(q, 0.0) || rng.next_f32() >= q {
-                    break;
-                }
-                beta /= q;
-            }
-            let uc = rng.next_f32();
-            let Some(bs) = bsdf.sample(si.wo, uc, rng.next_2d(), strategy) else {
-                break;
-            };
-            if bs.weight == Vec3::ZERO || !is_finite3(bs.weight) {
-                break;
-            }
-            beta *= bs.weight;
-            prev_pdf = (!bs.delta).then_some(bs.pdf);
-            prev_p = si.p;
-            ray = offset_ray(si.p, si.ng, bs.wi, eps, f32::INFINITY, ray.time);
+            live_count = kept;
             depth += 1;
         }
-        l
+        for (o, p) in out[..n].iter_mut().zip(&paths[..n]) {
+            *o = p.l;
+        }
+    }
+
+    /// Advances one path by one vertex: its ray's `hit` (or miss), emission,
+    /// a queued light sample, Russian roulette and the next BSDF sample.
+    /// Clears `path.alive` when the path ends.
+    fn step(
+        &self,
+        ctx: &RenderContext<'_>,
+        path: &mut PathState,
+        hit: Option<Hit>,
+        index: usize,
+        rng: &mut Rng,
+        shadow: &mut ShadowQueue,
+    ) {
+        let scene = ctx.scene;
+        let lights = ctx.lights;
+        let ray = path.ray;
+        let Some(hit) = hit else {
+            let le = if lights.environment().is_some() {
+                lights.environment_le(ray.dir)
+            } else if path.depth == 0 {
+                scene.background
+            } else {
+                Vec3::ZERO
+            };
+            if le != Vec3::ZERO {
+                let w = match (path.prev_pdf, lights.environment()) {
+                    (Some(pb), Some(env)) if self.nee => {
+                        let pl = lights.pmf(env) * lights.environment_pdf(ray.dir);
+                        power_heuristic(pb, pl)
+                    }
+                    _ => 1.0,
+                };
+                path.l += path.beta * le * w;
+            }
+            path.alive = false;
+            return;
+        };
+        let surf = surface_at(scene, &ray, &hit);
+        let si = &surf.si;
+        // Beer's law for the segment just travelled inside a dielectric.
+        if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
+            let c = surf.material.absorption_coefficient;
+            if c != Vec3::ZERO {
+                path.beta *= (-c * (hit.t * ray.dir.length())).exp();
+            }
+        }
+        if let Some(c) = surf.replace_all {
+            path.l += path.beta * c;
+            path.alive = false;
+            return;
+        }
+        // Emission of an emitter hit by this ray.
+        if let Some(light) = lights.light_of_object(hit.object) {
+            let le = lights.object_le(light, si.front_face);
+            if le != Vec3::ZERO {
+                let w = match path.prev_pdf {
+                    Some(pb) if self.nee => {
+                        let pl = lights.pmf(light) * lights.pdf_li(light, path.prev_p, si.p, si.ng);
+                        power_heuristic(pb, pl)
+                    }
+                    _ => 1.0,
+                };
+                path.l += path.beta * le * w;
+            }
+        }
+        let bounce = self.may_bounce(path.depth);
+        let bsdf = &surf.bsdf;
+        let strategy = self.strategy(bsdf.ks);
+
+        // Next-event estimation: the contribution waits for its shadow ray.
+        if self.nee
+            && bsdf.has_smooth()
+            && let Some((shadow_ray, c)) = self.direct(ctx, &surf, strategy, bounce, ray.time, rng)
+        {
+            shadow.push(index, shadow_ray, path.beta * c);
+        }
+
+        if !bounce {
+            path.alive = false;
+            return;
+        }
+        if self.rr && path.depth >= self.rr_depth {
+            let q = max_component(path.beta).min(1.0);
+            if !exceeds(q, 0.0) || rng.next_f32() >= q {
+                path.alive = false;
+                return;
+            }
+            path.beta /= q;
+        }
+        let uc = rng.next_f32();
+        let sampled = bsdf.sample(si.wo, uc, rng.next_2d(), strategy);
+        let Some(bs) = sampled.filter(|bs| bs.weight != Vec3::ZERO && is_finite3(bs.weight)) else {
+            path.alive = false;
+            return;
+        };
+        path.beta *= bs.weight;
+        path.prev_pdf = (!bs.delta).then_some(bs.pdf);
+        path.prev_p = si.p;
+        let eps = scene.shadow_ray_epsilon;
+        path.ray = offset_ray(si.p, si.ng, bs.wi, eps, f32::INFINITY, ray.time);
+        path.depth += 1;
+    }
+}
+
+/// Paths traced together by [`PathTracer::trace_wave`].
+pub const WAVE: usize = 64;
+
+/// One path's state between bounces.
+#[derive(Clone, Copy, Debug)]
+struct PathState {
+    /// The ray to trace next.
+    ray: Ray,
+    /// Throughput.
+    beta: Vec3,
+    /// Radiance gathered so far.
+    l: Vec3,
+    /// Bounces so far (0: `ray` is the camera ray).
+    depth: u32,
+    /// Solid-angle pdf of the last BSDF sample; `None` after a delta bounce or
+    /// for the camera ray (emission then counts with full weight).
+    prev_pdf: Option<f32>,
+    /// The vertex `ray` leaves from.
+    prev_p: Vec3,
+    alive: bool,
+}
+
+impl Default for PathState {
+    fn default() -> Self {
+        PathState::new(Ray::new(Vec3::ZERO, Vec3::Z))
+    }
+}
+
+impl PathState {
+    fn new(ray: Ray) -> Self {
+        PathState {
+            ray,
+            beta: Vec3::ONE,
+            l: Vec3::ZERO,
+            depth: 0,
+            prev_pdf: None,
+            prev_p: ray.origin,
+            alive: true,
+        }
+    }
+}
+
+/// The shadow rays of one step of a wave and what each adds if unoccluded.
+struct ShadowQueue {
+    rays: [Ray; WAVE],
+    path: [u8; WAVE],
+    contribution: [Vec3; WAVE],
+    len: usize,
+}
+
+impl Default for ShadowQueue {
+    fn default() -> Self {
+        ShadowQueue {
+            rays: [Ray::new(Vec3::ZERO, Vec3::Z); WAVE],
+            path: [0; WAVE],
+            contribution: [Vec3::ZERO; WAVE],
+            len: 0,
+        }
+    }
+}
+
+impl ShadowQueue {
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Queues `ray` for path `path` (one per path and step, so never more than [`WAVE`]).
+    fn push(&mut self, path: usize, ray: Ray, contribution: Vec3) {
+        if self.len < WAVE {
+            self.rays[self.len] = ray;
+            self.path[self.len] = path as u8;
+            self.contribution[self.len] = contribution;
+            self.len += 1;
+        }
+    }
+
+    /// Tests all queued rays as one batch and adds the unoccluded contributions.
+    fn resolve(
+        &self,
+        ctx: &RenderContext<'_>,
+        paths: &mut [PathState; WAVE],
+        stats: &mut RenderStats,
+        coherent: bool,
+    ) {
+        if self.len == 0 {
+            return;
+        }
+        let mut blocked = [false; WAVE];
+        stats.rays += self.len as u64;
+        ctx.accel
+            .occluded_batch(&self.rays[..self.len], &mut blocked[..self.len], coherent);
+        for k in 0..self.len {
+            if !blocked[k] {
+                paths[self.path[k] as usize].l += self.contribution[k];
+            }
+        }
     }
 }
 
 impl PathTracer {
-    /// One light sample (picked ∝ power) at a surface, shadow-tested, MIS-weighted
-    /// against BSDF sampling with `strategy` unless the light is delta or the
-    /// vertex cannot bounce (`bounce` false). Radiance before the path throughput.
-    #[allow(clippy::too_many_arguments)]
+    /// One light sample (picked ∝ power) at a surface, MIS-weighted against
+    /// BSDF sampling with `strategy` unless the light is delta or the vertex
+    /// cannot bounce (`bounce` false): the shadow ray to test and the radiance it
+    /// brings if unoccluded (before the path throughput). `None` when the sample
+    /// contributes nothing.
     fn direct(
         &self,
         ctx: &RenderContext<'_>,
@@ -240,31 +397,34 @@ impl PathTracer {
         bounce: bool,
         time: f32,
         rng: &mut Rng,
-        stats: &mut RenderStats,
-    ) -> Vec3 {
+    ) -> Option<(Ray, Vec3)> {
         let si = &surf.si;
         let u_pick = rng.next_f32();
         let u = rng.next_2d();
-        let Some((_, pmf, ls)) = ctx.lights.sample_one(si.p, u_pick, u) else {
-            return Vec3::ZERO;
-        };
+        let (_, pmf, ls) = ctx.lights.sample_one(si.p, u_pick, u)?;
         let f = surf.bsdf.eval(si.wo, ls.wi);
         if f == Vec3::ZERO || !exceeds(ls.pdf, 0.0) || !exceeds(pmf, 0.0) {
-            return Vec3::ZERO;
+            return None;
         }
         let eps = ctx.scene.shadow_ray_epsilon;
         let shadow = shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time);
-        stats.rays += 1;
-        if ctx.accel.occluded(&shadow) {
-            return Vec3::ZERO;
-        }
         let pl = pmf * ls.pdf;
         let w = if ls.delta || !bounce {
             1.0
         } else {
             power_heuristic(pl, surf.bsdf.pdf(si.wo, ls.wi, strategy))
         };
-        f * ls.li * (w / pl)
+        Some((shadow, f * ls.li * (w / pl)))
+    }
+}
+
+/// `l`, or zero (counted in `stats`) when it is not finite.
+fn finite_or_counted(l: Vec3, stats: &mut RenderStats) -> Vec3 {
+    if is_finite3(l) {
+        l
+    } else {
+        stats.nonfinite_samples += 1;
+        Vec3::ZERO
     }
 }
 
@@ -286,12 +446,35 @@ impl Integrator for PathTracer {
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        let l = self.trace(ctx, ray, rng, stats);
-        if is_finite3(l) {
-            l
-        } else {
-            stats.nonfinite_samples += 1;
-            Vec3::ZERO
+        let mut l = [Vec3::ZERO];
+        self.trace_wave(
+            ctx,
+            std::slice::from_ref(ray),
+            std::slice::from_mut(rng),
+            stats,
+            &mut l,
+        );
+        finite_or_counted(l[0], stats)
+    }
+
+    fn li_batch(
+        &self,
+        ctx: &RenderContext<'_>,
+        rays: &[Ray],
+        rngs: &mut [Rng],
+        stats: &mut RenderStats,
+        out: &mut [Vec3],
+    ) {
+        let n = rays.len().min(rngs.len()).min(out.len());
+        for ((rays, rngs), out) in rays[..n]
+            .chunks(WAVE)
+            .zip(rngs[..n].chunks_mut(WAVE))
+            .zip(out[..n].chunks_mut(WAVE))
+        {
+            self.trace_wave(ctx, rays, rngs, stats, out);
+            for l in out.iter_mut() {
+                *l = finite_or_counted(*l, stats);
+            }
         }
     }
 }

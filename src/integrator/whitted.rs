@@ -24,8 +24,9 @@
 //! display values (0–255) and the film clamps them for a PNG.
 
 use super::rays::{offset_ray, shadow_ray};
-use super::surface::surface_at;
+use super::surface::{Surface, surface_at};
 use super::{Integrator, RenderContext, RenderStats};
+use crate::accel::Hit;
 use crate::camera::Camera;
 use crate::geometry::Ray;
 use crate::material::MaterialKind;
@@ -60,7 +61,6 @@ impl Whitted {
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        let scene = ctx.scene;
         stats.rays += 1;
         let hit = if depth == 0 {
             ctx.accel.intersect_coherent(ray)
@@ -70,37 +70,38 @@ impl Whitted {
         let Some(hit) = hit else {
             return self.miss(ctx, ray, depth);
         };
-        let surf = surface_at(scene, ray, &hit);
+        let surf = surface_at(ctx.scene, ray, &hit);
         if let Some(c) = surf.replace_all {
             return c;
         }
+        let mut l = local_light(ctx, &surf);
+        direct_light(ctx, &surf, ray.time, rng, |shadow, c| {
+            stats.rays += 1;
+            if !ctx.accel.occluded(&shadow) {
+                l += c;
+            }
+        });
+        self.finish(ctx, ray, &hit, &surf, l, depth, rng, stats)
+    }
+
+    /// Completes the radiance `l` gathered at a hit (emission, ambient and
+    /// direct light) with the specular branches, then applies Beer's law for
+    /// a ray that travelled inside a dielectric.
+    #[allow(clippy::too_many_arguments)]
+    fn finish(
+        &self,
+        ctx: &RenderContext<'_>,
+        ray: &Ray,
+        hit: &Hit,
+        surf: &Surface<'_>,
+        mut l: Vec3,
+        depth: u32,
+        rng: &mut Rng,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
+        let scene = ctx.scene;
         let si = &surf.si;
         let eps = scene.shadow_ray_epsilon;
-        let mut l = surf.emitted + scene.ambient_light * surf.ambient;
-
-        // ---- Direct lighting: one sample per light, shadow-tested ----
-        if surf.bsdf.has_smooth() {
-            for light in 0..ctx.lights.len() {
-                let Some(ls) = ctx.lights.sample_li(light, si.p, rng.next_2d()) else {
-                    continue;
-                };
-                if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
-                    continue;
-                }
-                let f = surf.bsdf.eval(si.wo, ls.wi);
-                if f == Vec3::ZERO {
-                    continue;
-                }
-                let shadow = shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, ray.time);
-                stats.rays += 1;
-                if ctx.accel.occluded(&shadow) {
-                    continue;
-                }
-                l += f * ls.li / ls.pdf;
-            }
-        }
-
-        // ---- Specular recursion ----
         if depth < scene.max_recursion_depth {
             let u = rng.next_2d();
             for branch in surf.bsdf.specular_branches(si.wo, u) {
@@ -111,8 +112,6 @@ impl Whitted {
                 l += branch.weight * self.trace(ctx, &next, depth + 1, rng, stats);
             }
         }
-
-        // ---- Beer's law inside dielectrics ----
         if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
             let c = surf.material.absorption_coefficient;
             if c != Vec3::ZERO {
@@ -153,6 +152,44 @@ impl Whitted {
     }
 }
 
+/// Emission plus the ambient term at a hit.
+fn local_light(ctx: &RenderContext<'_>, surf: &Surface<'_>) -> Vec3 {
+    surf.emitted + ctx.scene.ambient_light * surf.ambient
+}
+
+/// One sample of every light at a hit: calls `add(shadow_ray, radiance)` for
+/// each sample that brings light if `shadow_ray` is unoccluded. Draws one 2D
+/// sample per light from `rng`, in light order.
+fn direct_light(
+    ctx: &RenderContext<'_>,
+    surf: &Surface<'_>,
+    time: f32,
+    rng: &mut Rng,
+    mut add: impl FnMut(Ray, Vec3),
+) {
+    if !surf.bsdf.has_smooth() {
+        return;
+    }
+    let si = &surf.si;
+    let eps = ctx.scene.shadow_ray_epsilon;
+    for light in 0..ctx.lights.len() {
+        let Some(ls) = ctx.lights.sample_li(light, si.p, rng.next_2d()) else {
+            continue;
+        };
+        if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
+            continue;
+        }
+        let f = surf.bsdf.eval(si.wo, ls.wi);
+        if f == Vec3::ZERO {
+            continue;
+        }
+        add(
+            shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time),
+            f * ls.li / ls.pdf,
+        );
+    }
+}
+
 /// Texture coordinates of screen position `screen` (`[0, 1]²`, top-left origin)
 /// for a background texture. Image texels sit at integer texel positions
 /// (`texture::image`), so the screen is mapped onto the texel *centres*: with an
@@ -178,5 +215,55 @@ impl Integrator for Whitted {
         stats: &mut RenderStats,
     ) -> Vec3 {
         self.trace(ctx, ray, 0, rng, stats)
+    }
+
+    /// Camera rays as one coherent batch, then all their shadow rays as
+    /// another; specular branches continue ray by ray. Each sample draws from
+    /// its own stream in the order [`li`](Integrator::li) does, so the values
+    /// are the same.
+    fn li_batch(
+        &self,
+        ctx: &RenderContext<'_>,
+        rays: &[Ray],
+        rngs: &mut [Rng],
+        stats: &mut RenderStats,
+        out: &mut [Vec3],
+    ) {
+        let n = rays.len().min(rngs.len()).min(out.len());
+        let mut hits = vec![None; n];
+        stats.rays += n as u64;
+        ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
+        let mut surfaces = Vec::with_capacity(n);
+        let (mut shadow_rays, mut queued) = (Vec::new(), Vec::new());
+        for i in 0..n {
+            let surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
+            out[i] = match &surf {
+                None => self.miss(ctx, &rays[i], 0),
+                Some(s) if s.replace_all.is_some() => s.replace_all.unwrap_or_default(),
+                Some(s) => {
+                    direct_light(ctx, s, rays[i].time, &mut rngs[i], |shadow, c| {
+                        shadow_rays.push(shadow);
+                        queued.push((i, c));
+                    });
+                    local_light(ctx, s)
+                }
+            };
+            surfaces.push(surf);
+        }
+        let mut blocked = vec![false; shadow_rays.len()];
+        stats.rays += shadow_rays.len() as u64;
+        ctx.accel.occluded_batch(&shadow_rays, &mut blocked, true);
+        for (&(i, c), &b) in queued.iter().zip(&blocked) {
+            if !b {
+                out[i] += c;
+            }
+        }
+        for i in 0..n {
+            if let (Some(hit), Some(surf)) = (&hits[i], &surfaces[i])
+                && surf.replace_all.is_none()
+            {
+                out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
+            }
+        }
     }
 }

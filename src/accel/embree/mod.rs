@@ -27,6 +27,7 @@
 mod device;
 mod ffi;
 mod geometry;
+mod packet;
 mod query;
 mod scene;
 #[cfg(test)]
@@ -35,6 +36,7 @@ mod validate;
 
 pub use device::Device;
 pub use geometry::{BUFFER_PADDING, Geometry};
+pub use packet::PACKET;
 pub use query::{RawHit, RayQuery};
 pub use scene::{Scene, SceneBuilder};
 
@@ -80,11 +82,24 @@ fn shape_geometry(device: &Device, shape: &Shape) -> Result<Option<Geometry>, Ac
 }
 
 impl EmbreeAccel {
-    /// Builds on a new device with Embree's default configuration.
-    /// Instance `i` is reported as `Hit::object == i`.
+    /// Builds on a new device with Embree's default configuration, in robust
+    /// (watertight) mode. Instance `i` is reported as `Hit::object == i`.
     pub fn new(shapes: &[Shape], instances: &[Instance]) -> Result<Self, AccelError> {
+        Self::with_mode(shapes, instances, true)
+    }
+
+    /// [`new`](Self::new) with the traversal mode chosen: `robust` sets
+    /// `RTC_SCENE_FLAG_ROBUST` (watertight triangle tests, conservative box
+    /// tests); without it Embree takes its faster default path, which may let a
+    /// ray slip through a shared edge or vertex (about 25 % more rays per second
+    /// on Debian's Embree 3.13.5).
+    pub fn with_mode(
+        shapes: &[Shape],
+        instances: &[Instance],
+        robust: bool,
+    ) -> Result<Self, AccelError> {
         let device = Device::new().map_err(embree_err)?;
-        Self::with_device(&device, shapes, instances)
+        Self::build(&device, shapes, instances, robust)
     }
 
     /// Builds on `device`. All input is validated first: any non-finite
@@ -99,6 +114,17 @@ impl EmbreeAccel {
         shapes: &[Shape],
         instances: &[Instance],
     ) -> Result<Self, AccelError> {
+        Self::build(device, shapes, instances, true)
+    }
+
+    /// [`with_device`](Self::with_device) with the traversal mode of
+    /// [`with_mode`](Self::with_mode).
+    pub fn build(
+        device: &Device,
+        shapes: &[Shape],
+        instances: &[Instance],
+        robust: bool,
+    ) -> Result<Self, AccelError> {
         for (i, shape) in shapes.iter().enumerate() {
             validate::check_shape(i, shape)?;
         }
@@ -109,7 +135,7 @@ impl EmbreeAccel {
         // Drop errors left over from other users of a shared device.
         device.take_errors();
 
-        let mut top = SceneBuilder::new(device, true).map_err(embree_err)?;
+        let mut top = SceneBuilder::new(device, robust).map_err(embree_err)?;
         let mut prototypes: HashMap<u32, Option<Arc<Scene>>> = HashMap::new();
         for (i, instance) in instances.iter().enumerate() {
             if !visible[i] {
@@ -126,7 +152,7 @@ impl EmbreeAccel {
             let proto = match prototypes.get(&instance.shape) {
                 Some(p) => p.clone(),
                 None => {
-                    let p = Self::prototype(device, shape)?;
+                    let p = Self::prototype(device, shape, robust)?;
                     prototypes.insert(instance.shape, p.clone());
                     p
                 }
@@ -155,11 +181,15 @@ impl EmbreeAccel {
 
     /// The committed prototype scene for `shape` (its geometry under id 0), or
     /// `None` for an empty mesh.
-    fn prototype(device: &Device, shape: &Shape) -> Result<Option<Arc<Scene>>, AccelError> {
+    fn prototype(
+        device: &Device,
+        shape: &Shape,
+        robust: bool,
+    ) -> Result<Option<Arc<Scene>>, AccelError> {
         let Some(g) = shape_geometry(device, shape)? else {
             return Ok(None);
         };
-        let mut b = SceneBuilder::new(device, true).map_err(embree_err)?;
+        let mut b = SceneBuilder::new(device, robust).map_err(embree_err)?;
         b.attach(&g, 0).map_err(embree_err)?;
         Ok(Some(Arc::new(b.commit().map_err(embree_err)?)))
     }
@@ -228,6 +258,40 @@ impl Accel for EmbreeAccel {
         self.scene
             .intersect1(&Self::query(ray), true)
             .map(|h| self.to_hit(h))
+    }
+
+    /// Coherent batches go to Embree as packets of 16 (camera rays: 1.7–3.3×
+    /// the single-ray rate, see `ember bench`); incoherent ones ray by ray
+    /// (packets of unrelated rays measured no faster).
+    fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
+        if !coherent {
+            for (slot, ray) in out.iter_mut().zip(rays) {
+                *slot = self.intersect(ray);
+            }
+            return;
+        }
+        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
+        let mut raw = [None; PACKET];
+        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
+            let n = rays.len().min(out.len());
+            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
+                *q = Self::query(ray);
+            }
+            self.scene
+                .intersect16(&queries[..n], &mut raw[..n], coherent);
+            for (slot, h) in out[..n].iter_mut().zip(&raw[..n]) {
+                *slot = h.map(|h| self.to_hit(h));
+            }
+        }
+    }
+
+    /// Ray by ray: Debian's Embree 3.13.5 `rtcOccluded16` never returned for
+    /// some rays of `tests::random` (a scene with spheres), so occlusion
+    /// packets are not used (see `packet.rs`).
+    fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], _coherent: bool) {
+        for (slot, ray) in out.iter_mut().zip(rays) {
+            *slot = self.occluded(ray);
+        }
     }
 
     fn name(&self) -> &'static str {

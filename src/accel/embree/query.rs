@@ -64,7 +64,7 @@ impl RayQuery {
 
     /// `time` clamped into the shutter interval, NaN mapped to 0.
     #[inline]
-    fn shutter_time(&self) -> f32 {
+    pub(super) fn shutter_time(&self) -> f32 {
         if self.time.is_nan() {
             0.0
         } else {
@@ -147,7 +147,7 @@ fn read_hit(rh: &ffi::RTCRayHit) -> Option<RawHit> {
 /// is what the C initialiser sets them to.
 #[cfg(embree3)]
 #[inline]
-fn intersect_context(coherent: bool) -> ffi::RTCIntersectContext {
+pub(super) fn intersect_context(coherent: bool) -> ffi::RTCIntersectContext {
     // `..Default::default()` zeroes the configuration-dependent fields.
     #[allow(clippy::needless_update)]
     ffi::RTCIntersectContext {
@@ -207,7 +207,7 @@ fn query_flags(coherent: bool) -> ffi::RTCRayQueryFlags {
 /// chosen flags); `minWidthDistanceFactor`, where present, stays zero.
 #[cfg(embree4)]
 #[inline]
-fn intersect_arguments(coherent: bool) -> ffi::RTCIntersectArguments {
+pub(super) fn intersect_arguments(coherent: bool) -> ffi::RTCIntersectArguments {
     // `..Default::default()` zeroes the configuration-dependent fields.
     #[allow(clippy::needless_update)]
     ffi::RTCIntersectArguments {
@@ -223,7 +223,7 @@ fn intersect_arguments(coherent: bool) -> ffi::RTCIntersectArguments {
 /// Rust version of Embree 4's inline `rtcInitOccludedArguments`.
 #[cfg(embree4)]
 #[inline]
-fn occluded_arguments(coherent: bool) -> ffi::RTCOccludedArguments {
+pub(super) fn occluded_arguments(coherent: bool) -> ffi::RTCOccludedArguments {
     // `..Default::default()` zeroes the configuration-dependent fields.
     #[allow(clippy::needless_update)]
     ffi::RTCOccludedArguments {

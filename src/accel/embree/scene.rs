@@ -5,6 +5,7 @@
 use super::device::Device;
 use super::ffi;
 use super::geometry::Geometry;
+use super::packet;
 use super::query::{self, RawHit, RayQuery};
 use std::sync::Arc;
 
@@ -148,5 +149,13 @@ impl Scene {
     #[inline]
     pub fn occluded1(&self, ray: &RayQuery, coherent: bool) -> bool {
         query::occluded1(self, ray, coherent)
+    }
+
+    /// [`intersect1`](Self::intersect1) for up to [`PACKET`](super::PACKET) rays at once
+    /// (one Embree packet): `out[i]` answers `rays[i]` for
+    /// `i < min(rays.len(), out.len(), PACKET)`; other slots are untouched.
+    #[inline]
+    pub fn intersect16(&self, rays: &[RayQuery], out: &mut [Option<RawHit>], coherent: bool) {
+        packet::intersect16(self, rays, out, coherent)
     }
 }

@@ -247,3 +247,55 @@ fn queries_from_several_rayon_threads_agree_with_serial() {
         .unwrap();
     assert_eq!(remote, serial[0].0);
 }
+
+/// Batches (`intersect_batch` / `occluded_batch`, coherent or not, including
+/// a partial last packet and rays Embree must never see) answer exactly what
+/// the single-ray queries answer, on both traversal modes. (This scene, with
+/// spheres, is also the one on which Debian's `rtcOccluded16` never returns;
+/// see `packet.rs`.)
+#[test]
+fn packets_agree_with_single_rays() {
+    let (shapes, instances) = mixed_scene();
+    for robust in [true, false] {
+        let a = EmbreeAccel::with_mode(&shapes, &instances, robust).unwrap();
+        let mut rays = random_rays(21, 1000);
+        rays[5].origin.x = f32::NAN; // never handed to Embree: a miss
+        rays[17].dir.y = 1e30;
+        let n = rays.len() - 3; // not a multiple of the packet size
+        for coherent in [true, false] {
+            let mut hits = vec![None; n];
+            let mut blocked = vec![false; n];
+            a.intersect_batch(&rays[..n], &mut hits, coherent);
+            a.occluded_batch(&rays[..n], &mut blocked, coherent);
+            let mut hit_count = 0;
+            for (i, ray) in rays[..n].iter().enumerate() {
+                let single = a.intersect(ray);
+                // Packet kernels may round t, u, v differently in the last bits.
+                let same = match (hits[i], single) {
+                    (None, None) => true,
+                    (Some(p), Some(s)) => {
+                        let near = |a: f32, b: f32| (a - b).abs() <= 1e-5 * b.abs().max(1.0);
+                        p.object == s.object
+                            && p.prim == s.prim
+                            && near(p.t, s.t)
+                            && near(p.u, s.u)
+                            && near(p.v, s.v)
+                    }
+                    _ => false,
+                };
+                assert!(
+                    same,
+                    "ray {i} coherent {coherent} robust {robust}: {:?} vs {single:?}",
+                    hits[i]
+                );
+                assert_eq!(blocked[i], a.occluded(ray), "ray {i} occluded");
+                hit_count += single.is_some() as usize;
+            }
+            assert!(hits[5].is_none() && hits[17].is_none() && !blocked[5]);
+            assert!(
+                hit_count > n / 5 && hit_count < n,
+                "{hit_count} hits of {n}"
+            );
+        }
+    }
+}
