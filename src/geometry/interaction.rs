@@ -90,7 +90,11 @@ pub fn interaction(
 ) -> SurfaceInteraction {
     // Most objects sit in the world untransformed: skip the matrix work for them.
     let identity = instance.is_identity();
-    let xf = instance.transform_at(ray.time);
+    let xf = if identity {
+        Affine3A::IDENTITY
+    } else {
+        instance.transform_at(ray.time)
+    };
     let local = match shape {
         Shape::Mesh(mesh) => mesh_local(mesh, hit, flat),
         Shape::Sphere(sphere) => sphere_local(sphere, (!identity).then_some(&xf), ray, hit),

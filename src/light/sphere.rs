@@ -32,6 +32,9 @@ pub struct SphereLight {
     det_abs: f32,
     /// `M` is a similarity (rotation × uniform scale + translation).
     similarity: bool,
+    /// World-space centre and radius (meaningful for a similarity only).
+    world_center: Vec3,
+    world_radius: f32,
     /// World-space surface area (exact for spheres, numerical for ellipsoids).
     pub area: f32,
     pub radiance: Vec3,
@@ -66,6 +69,8 @@ impl SphereLight {
             normal_matrix,
             det_abs: det.abs(),
             similarity,
+            world_center: to_world.transform_point3(center),
+            world_radius: radius * s2.sqrt(),
             area: 0.0,
             radiance,
         };
@@ -101,6 +106,9 @@ impl SphereLight {
 
     /// Samples a direction from world point `p` towards the light.
     pub fn sample(&self, p: Vec3, u: Vec2) -> Option<ShapeSample> {
+        if self.similarity {
+            return self.sample_sphere(p, u);
+        }
         let q = self.to_object.transform_point3(p);
         let dc = self.center - q;
         let d2 = dc.length_squared();
@@ -148,6 +156,43 @@ impl SphereLight {
         })
     }
 
+    /// [`sample`](Self::sample) for a similarity transform, where the world
+    /// shape is the sphere (`world_center`, `world_radius`) and the cone can be
+    /// sampled in world space directly (same density as the general path).
+    fn sample_sphere(&self, p: Vec3, u: Vec2) -> Option<ShapeSample> {
+        let (c, r) = (self.world_center, self.world_radius);
+        let dc = c - p;
+        let d2 = dc.length_squared();
+        let r2 = r * r;
+        if !(d2 > r2 * 1.0001) {
+            // Inside (or on) the sphere: a uniform point on its surface.
+            let n = warp::uniform_sphere(u);
+            let x = c + r * n;
+            return ShapeSample::from_area(p, x, n, 1.0 / (4.0 * PI * r2));
+        }
+        let dist = d2.sqrt();
+        let sin2 = r2 / d2;
+        let cos_max = (1.0 - sin2).max(0.0).sqrt();
+        // 1 − cos_max without cancellation for small spheres.
+        let one_minus = sin2 / (1.0 + cos_max);
+        let w = Frame::from_normal(dc / dist).to_world(warp::uniform_cone(u, cos_max));
+        let b = w.dot(dc);
+        let disc = (r2 - (d2 - b * b)).max(0.0);
+        let t = (b - disc.sqrt()).max(0.0);
+        let x = p + t * w;
+        let pdf = 1.0 / (2.0 * PI * one_minus);
+        if !exceeds(t, 0.0) || !pdf.is_finite() {
+            return None;
+        }
+        Some(ShapeSample {
+            p: x,
+            n: ((x - c) / r).normalize_or_zero(),
+            wi: w,
+            distance: t,
+            pdf,
+        })
+    }
+
     /// Converts an object-space solid-angle pdf at object points `q → x` into the
     /// world solid-angle pdf at `p → pl`.
     #[allow(clippy::too_many_arguments)]
@@ -183,6 +228,20 @@ impl SphereLight {
     /// Solid-angle pdf with which `sample(p_ref, ·)` produces the direction towards
     /// the world point `p_light` on the light (the normal is recomputed here).
     pub fn pdf(&self, p_ref: Vec3, p_light: Vec3) -> f32 {
+        if self.similarity {
+            let (c, r) = (self.world_center, self.world_radius);
+            let d2 = (c - p_ref).length_squared();
+            let r2 = r * r;
+            if d2 > r2 * 1.0001 {
+                let sin2 = r2 / d2;
+                let cos_max = (1.0 - sin2).max(0.0).sqrt();
+                return 1.0 / (2.0 * PI * (sin2 / (1.0 + cos_max)));
+            }
+            let Some(n) = (p_light - c).try_normalize() else {
+                return 0.0;
+            };
+            return super::area_to_solid_angle(1.0 / (4.0 * PI * r2), p_ref, c + r * n, n);
+        }
         let q = self.to_object.transform_point3(p_ref);
         let dc = self.center - q;
         let d2 = dc.length_squared();
