@@ -164,7 +164,7 @@ impl SphereLight {
         let dc = c - p;
         let d2 = dc.length_squared();
         let r2 = r * r;
-        if !(d2 > r2 * 1.0001) {
+        if !exceeds(d2, r2 * 1.0001) {
             // Inside (or on) the sphere: a uniform point on its surface.
             let n = warp::uniform_sphere(u);
             let x = c + r * n;
