@@ -85,6 +85,11 @@ pub struct RenderArgs {
     pub scene: PathBuf,
     #[arg(long, value_enum)]
     pub backend: Option<Backend>,
+    /// Camera rays pass through the back faces of triangles, as if the scene
+    /// said `<BackfaceCulling>true</BackfaceCulling>` (the 2018 seed scenes'
+    /// renders were made this way: their cameras look into closed boxes).
+    #[arg(long)]
+    pub cull_backfaces: bool,
     /// Embree traversal mode: `fast` (default) may let a ray slip through a
     /// shared edge; `robust` is watertight and about 20 % slower.
     #[arg(long, value_enum, default_value_t = Traversal::Fast)]
@@ -311,6 +316,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
             cam.height = ((cam.height as f32 * s).round() as u32).max(1);
         }
     }
+    loaded.scene.backface_culling |= args.cull_backfaces;
     let scene = &loaded.scene;
     let cameras: Vec<&CameraDesc> = match &args.camera {
         Some(id) => {

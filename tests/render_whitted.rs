@@ -376,3 +376,51 @@ fn batched_samples_equal_single_samples() {
         assert!(lit > 20, "{backend}: only {lit} lit samples");
     }
 }
+
+/// `BackfaceCulling`: a camera ray passes through the back of a triangle
+/// (here a quad facing away from the camera, in front of a lit sphere) and
+/// sees what lies behind it; without culling the quad's back hides the
+/// sphere. Both the single-ray (1 spp) and batched (4 spp) paths are checked.
+#[test]
+fn backface_culling_hides_back_faces_from_camera_rays_only() {
+    use ember::geometry::TriangleMesh;
+    let mut s = scene();
+    s.ambient_light = Vec3::splat(10.0);
+    add_sphere(
+        &mut s,
+        Vec3::new(0.0, 0.0, -5.0),
+        1.0,
+        diffuse(0.5, 0.1),
+        None,
+    );
+    // The quad z = −2, winding normal −z: the camera at the origin sees its back.
+    s.shapes.push(Shape::Mesh(TriangleMesh {
+        positions: vec![
+            Vec3::new(-1.0, -1.0, -2.0),
+            Vec3::new(-1.0, 1.0, -2.0),
+            Vec3::new(1.0, 1.0, -2.0),
+            Vec3::new(1.0, -1.0, -2.0),
+        ],
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    }));
+    s.materials.push(diffuse(0.5, 0.3));
+    s.objects.push(Object {
+        name: "quad".into(),
+        instance: Instance {
+            shape: s.shapes.len() as u32 - 1,
+            object_to_world: Affine3A::IDENTITY,
+            motion: Vec3::ZERO,
+        },
+        material: s.materials.len() as u32 - 1,
+        textures: vec![],
+        emission: None,
+        flat_shading: false,
+    });
+    // The quad's back: ambient only (10 · 0.3).
+    assert_close(render(&s, &whitted(), 1), Vec3::splat(3.0), 0.01);
+    s.backface_culling = true;
+    // The sphere behind it: ambient only (10 · 0.1).
+    assert_close(render(&s, &whitted(), 1), Vec3::splat(1.0), 0.01);
+    assert_close(render(&s, &whitted(), 4), Vec3::splat(1.0), 0.01);
+}

@@ -28,7 +28,7 @@
 //! Rays leaving the scene see the environment light (MIS-weighted after a
 //! non-delta bounce with NEE), else black; camera rays see `BackgroundColor`.
 
-use super::rays::{offset_ray, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, culled, offset_ray, past, shadow_ray};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use crate::accel::Hit;
@@ -219,6 +219,13 @@ impl PathTracer {
         };
         let surf = surface_at(scene, &ray, &hit);
         let si = &surf.si;
+        if path.depth == 0 && culled(scene, &hit, si) {
+            // BackfaceCulling: the camera ray passes through; no vertex here.
+            path.culled += 1;
+            path.alive = path.culled <= MAX_CULLED_FACES;
+            path.ray = past(&ray, si, scene.shadow_ray_epsilon);
+            return;
+        }
         // Beer's law for the segment just travelled inside a dielectric.
         if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
             let c = surf.material.absorption_coefficient;
@@ -303,6 +310,8 @@ struct PathState {
     prev_pdf: Option<f32>,
     /// The vertex `ray` leaves from.
     prev_p: Vec3,
+    /// Back faces the camera ray has passed through (`BackfaceCulling`).
+    culled: u32,
     alive: bool,
 }
 
@@ -321,6 +330,7 @@ impl PathState {
             depth: 0,
             prev_pdf: None,
             prev_p: ray.origin,
+            culled: 0,
             alive: true,
         }
     }

@@ -1,7 +1,9 @@
 //! Secondary rays leaving a surface: offset along the geometric normal so that
 //! they do not re-hit the surface they start on, shared by every integrator.
 
-use crate::geometry::Ray;
+use crate::accel::Hit;
+use crate::geometry::{Ray, Shape, SurfaceInteraction};
+use crate::scene::Scene;
 use glam::Vec3;
 
 /// A ray leaving `p` along unit `dir`, its origin pushed by `eps` along the
@@ -37,4 +39,32 @@ pub fn shadow_ray(p: Vec3, ng: Vec3, wi: Vec3, distance: f32, eps: f32, time: f3
     ray.t_max = (len * (1.0 - 1e-4) - eps).max(0.0);
     ray.time = time;
     ray
+}
+
+/// Back faces a camera ray may pass through before a culled render gives up
+/// (a safety bound; real scenes need one or two).
+pub const MAX_CULLED_FACES: u32 = 16;
+
+/// True when `scene.backface_culling` hides this camera-ray hit: the ray met
+/// the back of a triangle (its winding normal points away from the camera).
+/// Only camera rays are culled, as the course describes culling: secondary
+/// rays (refraction inside glass, shadow rays) always see both sides, and
+/// spheres are never culled.
+pub fn culled(scene: &Scene, hit: &Hit, si: &SurfaceInteraction) -> bool {
+    scene.backface_culling
+        && !si.front_face
+        && scene
+            .objects
+            .get(hit.object as usize)
+            .and_then(|o| scene.shapes.get(o.instance.shape as usize))
+            .is_some_and(|s| matches!(s, Shape::Mesh(_)))
+}
+
+/// The camera ray continued past a culled hit at `si`: same direction and
+/// time, from just beyond the surface.
+pub fn past(ray: &Ray, si: &SurfaceInteraction, eps: f32) -> Ray {
+    let dir = ray.dir.normalize_or_zero();
+    let mut next = offset_ray(si.p, si.ng, dir, eps, f32::INFINITY, ray.time);
+    next.dir = ray.dir; // keep the camera ray's parametrisation
+    next
 }

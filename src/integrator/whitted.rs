@@ -23,7 +23,7 @@
 //! Radiance units are the scene's: with the course's classic scenes these are
 //! display values (0–255) and the film clamps them for a PNG.
 
-use super::rays::{offset_ray, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, culled, offset_ray, past, shadow_ray};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, RenderContext, RenderStats};
 use crate::accel::Hit;
@@ -61,16 +61,28 @@ impl Whitted {
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        stats.rays += 1;
-        let hit = if depth == 0 {
-            ctx.accel.intersect_coherent(ray)
-        } else {
-            ctx.accel.intersect(ray)
+        let mut ray = *ray;
+        let mut skipped = 0;
+        let (hit, surf) = loop {
+            stats.rays += 1;
+            let hit = if depth == 0 {
+                ctx.accel.intersect_coherent(&ray)
+            } else {
+                ctx.accel.intersect(&ray)
+            };
+            let Some(hit) = hit else {
+                return self.miss(ctx, &ray, depth);
+            };
+            let surf = surface_at(ctx.scene, &ray, &hit);
+            if depth == 0 && skipped < MAX_CULLED_FACES && culled(ctx.scene, &hit, &surf.si) {
+                // BackfaceCulling: the camera ray passes through.
+                ray = past(&ray, &surf.si, ctx.scene.shadow_ray_epsilon);
+                skipped += 1;
+                continue;
+            }
+            break (hit, surf);
         };
-        let Some(hit) = hit else {
-            return self.miss(ctx, ray, depth);
-        };
-        let surf = surface_at(ctx.scene, ray, &hit);
+        let ray = &ray;
         if let Some(c) = surf.replace_all {
             return c;
         }
@@ -236,7 +248,18 @@ impl Integrator for Whitted {
         let mut surfaces = Vec::with_capacity(n);
         let (mut shadow_rays, mut queued) = (Vec::new(), Vec::new());
         for i in 0..n {
-            let surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
+            let mut surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
+            if let (Some(hit), Some(s)) = (&hits[i], &surf)
+                && culled(ctx.scene, hit, &s.si)
+            {
+                // BackfaceCulling: this camera ray continues alone.
+                let next = past(&rays[i], &s.si, ctx.scene.shadow_ray_epsilon);
+                out[i] = self.trace(ctx, &next, 0, &mut rngs[i], stats);
+                hits[i] = None;
+                surf = None;
+                surfaces.push(surf);
+                continue;
+            }
             out[i] = match &surf {
                 None => self.miss(ctx, &rays[i], 0),
                 Some(s) if s.replace_all.is_some() => s.replace_all.unwrap_or_default(),
