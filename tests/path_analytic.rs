@@ -6,7 +6,7 @@
 use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
 use ember::geometry::{Instance, Ray, Shape, Sphere, TriangleMesh};
-use ember::integrator::path::{PathOverrides, PathTracer};
+use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
 use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use ember::light::{EnvMapping, LightDesc};
 use ember::material::Material;
@@ -177,14 +177,39 @@ fn closed_sphere_converges_to_le_over_one_minus_rho() {
         let got = estimate(&scene, &t, 40_000, 1, from_inside);
         assert_close(&format!("is={is} nee={nee}"), got, expect, 0.01);
     }
-    // Russian roulette alone does not cut paths either.
-    let t = tracer(false, false, true, 3, PathOverrides::default());
+    // Unbiased Russian roulette alone does not cut paths either.
+    let unbiased = PathOverrides {
+        roulette: Some(Roulette::Unbiased),
+        ..Default::default()
+    };
+    let t = tracer(false, false, true, 3, unbiased);
     assert_close(
         "rr",
         estimate(&scene, &t, 40_000, 2, from_inside),
         expect,
         0.01,
     );
+}
+
+/// The course's roulette (what `RussianRoulette` cameras get): the emission seen
+/// at vertex j ≥ 1 counts `(2 − q_j)` times on average, `q_j` the mean of the
+/// potential `Π ρ·cos θ` over the j bounces, whose expectation is `(2ρ/3)^j` under
+/// uniform and cosine sampling alike (E[2c²] for uniform c, E[c] for c ∝ 2c).
+/// So `L = Le · (1 + Σ ρ^j (2 − (2ρ/3)^j)) = Le · (1 + 2ρ/(1 − ρ) − a/(1 − a))`,
+/// `a = 2ρ²/3`: 2.8 Le for ρ = ½, against the unbiased 2 Le.
+#[test]
+fn closed_sphere_course_roulette_has_its_analytic_bias() {
+    let rho = 0.5f32;
+    let le = Vec3::new(1.0, 0.5, 0.25);
+    let scene = closed_sphere(rho, le);
+    let a = 2.0 * rho * rho / 3.0;
+    let expect = le * (1.0 + 2.0 * rho / (1.0 - rho) - a / (1.0 - a));
+    for is in [false, true] {
+        let t = tracer(is, false, true, 3, PathOverrides::default());
+        assert_eq!(t.roulette, Roulette::Course);
+        let got = estimate(&scene, &t, 40_000, 5, from_inside);
+        assert_close(&format!("course rr is={is}"), got, expect, 0.01);
+    }
 }
 
 /// Truncation: without NEE a path counts emission at vertices 0..=D; with NEE the
