@@ -6,7 +6,7 @@
 //! Full-size figures come from `ember render`'s own `rendered …` line.
 
 use criterion::{Criterion, Throughput};
-use ember::accel::{Backend, build};
+use ember::accel::{Backend, Traversal, build_with};
 use ember::integrator::path::{PathOverrides, PathTracer};
 use ember::integrator::whitted::Whitted;
 use ember::integrator::{Integrator, IntegratorDesc, RenderContext};
@@ -98,7 +98,8 @@ fn main() {
             camera.width as u64 * camera.height as u64 * spp as u64,
         ));
         for &backend in &backends {
-            let accel = build(backend, &scene.shapes, &scene.instances()).expect("accelerator");
+            let accel = build_with(backend, Traversal::Fast, &scene.shapes, &scene.instances())
+                .expect("accelerator");
             let ctx = RenderContext {
                 scene: &scene,
                 accel: accel.as_ref(),
