@@ -40,31 +40,24 @@ pub struct BenchReport {
 
 impl fmt::Display for BenchReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(
-            f,
-            "bench backend={} rays={} kind=incoherent mrays_per_s={:.3}",
-            self.backend, self.rays, self.incoherent_mrays_per_s
-        )?;
-        writeln!(
-            f,
-            "bench backend={} rays={} kind=camera mrays_per_s={:.3}",
-            self.backend, self.rays, self.camera_mrays_per_s
-        )?;
-        writeln!(
-            f,
-            "bench backend={} rays={} kind=occluded mrays_per_s={:.3}",
-            self.backend, self.rays, self.occluded_mrays_per_s
-        )?;
-        writeln!(
-            f,
-            "bench backend={} rays={} kind=camera_batch mrays_per_s={:.3}",
-            self.backend, self.rays, self.camera_batch_mrays_per_s
-        )?;
-        write!(
-            f,
-            "bench backend={} rays={} kind=incoherent_batch mrays_per_s={:.3}",
-            self.backend, self.rays, self.incoherent_batch_mrays_per_s
-        )
+        let kinds = [
+            ("incoherent", self.incoherent_mrays_per_s),
+            ("camera", self.camera_mrays_per_s),
+            ("occluded", self.occluded_mrays_per_s),
+            ("camera_batch", self.camera_batch_mrays_per_s),
+            ("incoherent_batch", self.incoherent_batch_mrays_per_s),
+        ];
+        for (i, (kind, rate)) in kinds.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            write!(
+                f,
+                "bench backend={} rays={} kind={kind} mrays_per_s={rate:.3}",
+                self.backend, self.rays
+            )?;
+        }
+        Ok(())
     }
 }
 
@@ -132,46 +125,31 @@ pub fn batch_throughput(
     rays: &[Ray],
     query: impl Fn(&[Ray], &mut [Option<super::Hit>]) + Sync,
 ) -> (f64, f64) {
-    if rays.is_empty() {
-        return (0.0, 0.0);
-    }
-    let run = || {
-        rays.par_chunks(CHUNK)
-            .map(|c| {
-                let mut out = [None; BATCH];
-                c.chunks(BATCH)
-                    .map(|b| {
-                        query(b, &mut out[..b.len()]);
-                        out[..b.len()].iter().filter(|h| h.is_some()).count()
-                    })
-                    .sum::<usize>()
+    timed(rays, |c| {
+        let mut out = [None; BATCH];
+        c.chunks(BATCH)
+            .map(|b| {
+                query(b, &mut out[..b.len()]);
+                out[..b.len()].iter().filter(|h| h.is_some()).count()
             })
-            .sum::<usize>()
-    };
-    let hits = run();
-    let mut best = f64::INFINITY;
-    for _ in 0..3 {
-        let start = Instant::now();
-        std::hint::black_box(run());
-        best = best.min(start.elapsed().as_secs_f64());
-    }
-    (
-        rays.len() as f64 / best.max(1e-9) / 1e6,
-        hits as f64 / rays.len() as f64,
-    )
+            .sum()
+    })
 }
 
 /// Best-of-3 Mrays/s for `query` over `rays`, and the fraction it returned true.
 pub fn throughput(rays: &[Ray], query: impl Fn(&Ray) -> bool + Sync) -> (f64, f64) {
+    timed(rays, |c| c.iter().filter(|r| query(r)).count())
+}
+
+/// Best-of-3 Mrays/s of `count_hits` run over `rays` in parallel chunks (after
+/// one warm-up run: caches, page faults, rayon threads), and the fraction of
+/// rays it counted.
+fn timed(rays: &[Ray], count_hits: impl Fn(&[Ray]) -> usize + Sync) -> (f64, f64) {
     if rays.is_empty() {
         return (0.0, 0.0);
     }
-    let run = || {
-        rays.par_chunks(CHUNK)
-            .map(|c| c.iter().filter(|r| query(r)).count())
-            .sum::<usize>()
-    };
-    let hits = run(); // warm-up: caches, page faults, rayon threads
+    let run = || rays.par_chunks(CHUNK).map(&count_hits).sum::<usize>();
+    let hits = run();
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let start = Instant::now();
