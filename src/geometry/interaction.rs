@@ -111,7 +111,13 @@ pub fn interaction(
         xf.transform_point3(local.p)
     };
     let mut ng = safe_normalize(normal_xf * Vec3A::from(local.ng), Vec3::Z);
-    let dir = ray.dir.normalize_or_zero();
+    // Bounce and shadow rays carry unit directions already: skip the sqrt.
+    let len2 = ray.dir.length_squared();
+    let dir = if (len2 - 1.0).abs() < 1e-6 {
+        ray.dir
+    } else {
+        ray.dir.normalize_or_zero()
+    };
     let wo = if dir == Vec3::ZERO { ng } else { -dir };
     let front_face = wo.dot(ng) >= 0.0;
     if !front_face {

@@ -72,7 +72,9 @@ impl Material {
             (kd, ks)
         };
         Bsdf {
-            frame: Frame::from_normal_tangent(si.ns, si.dpdu),
+            // Every BRDF of the course is isotropic: the tangent's direction
+            // does not matter, so take the frame that needs no square root.
+            frame: Frame::from_normal(si.ns),
             ng: si.ng,
             kd,
             ks,
