@@ -367,6 +367,9 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         let image = render::render_camera(&ctx, camera, integrator.as_ref(), &options)?;
         let written = image.write(&args.out)?;
         println!("{}", image.summary());
+        if let Some(w) = image.back_face_warning() {
+            eprintln!("warning: {w}");
+        }
         for path in written {
             println!("wrote {}", path.display());
         }

@@ -115,6 +115,21 @@ impl RenderedImage {
         line
     }
 
+    /// A hint when most camera rays saw the back of a triangle first (culling
+    /// off): the scene probably puts the camera outside a closed box and
+    /// expects back faces to be culled.
+    pub fn back_face_warning(&self) -> Option<String> {
+        let samples = self.width as u64 * self.height as u64 * self.spp as u64;
+        (self.stats.camera_back_faces * 2 > samples).then(|| {
+            format!(
+                "{}: {:.0} % of camera rays see the back of a triangle first; \
+                 if the camera looks into a closed box, render with --cull-backfaces",
+                self.name,
+                100.0 * self.stats.camera_back_faces as f64 / samples as f64
+            )
+        })
+    }
+
     /// Writes the output file(s) for the image name into `out_dir`.
     pub fn write(&self, out_dir: &Path) -> Result<Vec<PathBuf>, OutputError> {
         film::write_image(
@@ -205,6 +220,7 @@ pub fn render_camera(
         film.merge(tile);
         stats.rays += s.rays;
         stats.nonfinite_samples += s.nonfinite_samples;
+        stats.camera_back_faces += s.camera_back_faces;
     }
     let image = RenderedImage {
         name: camera.image_name.clone(),
@@ -219,6 +235,9 @@ pub fn render_camera(
     };
     if options.report {
         eprintln!("{}", image.summary());
+        if let Some(w) = image.back_face_warning() {
+            eprintln!("warning: {w}");
+        }
     }
     Ok(image)
 }

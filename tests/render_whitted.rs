@@ -86,6 +86,11 @@ fn camera(spp: u32) -> CameraDesc {
 
 /// The one pixel's value.
 fn render(s: &Scene, integrator: &dyn Integrator, spp: u32) -> Vec3 {
+    render_image(s, integrator, spp).pixels[0]
+}
+
+/// The whole rendered image (one pixel) with its statistics.
+fn render_image(s: &Scene, integrator: &dyn Integrator, spp: u32) -> ember::render::RenderedImage {
     let accel = accel::build(Backend::Brute, &s.shapes, &s.instances()).unwrap();
     let lights = scene_lights(s);
     let ctx = RenderContext {
@@ -98,9 +103,7 @@ fn render(s: &Scene, integrator: &dyn Integrator, spp: u32) -> Vec3 {
         progress: false,
         ..RenderOptions::default()
     };
-    render_camera(&ctx, &camera(spp), integrator, &opts)
-        .unwrap()
-        .pixels[0]
+    render_camera(&ctx, &camera(spp), integrator, &opts).unwrap()
 }
 
 fn whitted() -> Whitted {
@@ -417,9 +420,19 @@ fn backface_culling_hides_back_faces_from_camera_rays_only() {
         emission: None,
         flat_shading: false,
     });
-    // The quad's back: ambient only (10 · 0.3).
+    // The quad's back: ambient only (10 · 0.3), and a hint to cull.
     assert_close(render(&s, &whitted(), 1), Vec3::splat(3.0), 0.01);
+    let image = render_image(&s, &whitted(), 4);
+    assert_eq!(image.stats.camera_back_faces, 4);
+    assert!(
+        image
+            .back_face_warning()
+            .is_some_and(|w| w.contains("--cull-backfaces"))
+    );
     s.backface_culling = true;
+    let image = render_image(&s, &whitted(), 4);
+    assert_eq!(image.stats.camera_back_faces, 0);
+    assert!(image.back_face_warning().is_none());
     // The sphere behind it: ambient only (10 · 0.1).
     assert_close(render(&s, &whitted(), 1), Vec3::splat(1.0), 0.01);
     assert_close(render(&s, &whitted(), 4), Vec3::splat(1.0), 0.01);

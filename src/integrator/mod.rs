@@ -24,6 +24,9 @@ pub struct RenderStats {
     pub rays: u64,
     /// Samples that came out NaN or infinite and were dropped.
     pub nonfinite_samples: u64,
+    /// Camera rays whose first visible hit is the back of a triangle (with
+    /// back-face culling off): a hint that the scene expects culling.
+    pub camera_back_faces: u64,
 }
 
 pub mod debug;

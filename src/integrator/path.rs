@@ -61,7 +61,7 @@
 //! Rays leaving the scene see the environment light (MIS-weighted after a
 //! non-delta bounce with NEE), else black; camera rays see `BackgroundColor`.
 
-use super::rays::{MAX_CULLED_FACES, culled, offset_ray, past, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, back_of_triangle, offset_ray, past, shadow_ray};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use crate::accel::Hit;
@@ -215,7 +215,15 @@ impl PathTracer {
             shadow.clear();
             for (k, &i) in live[..live_count].iter().enumerate() {
                 let i = i as usize;
-                self.step(ctx, &mut paths[i], hits[k], i, &mut rngs[i], &mut shadow);
+                self.step(
+                    ctx,
+                    &mut paths[i],
+                    hits[k],
+                    i,
+                    &mut rngs[i],
+                    &mut shadow,
+                    stats,
+                );
             }
             // Shadow rays from camera-ray hits of neighbouring samples are coherent.
             shadow.resolve(ctx, &mut paths, stats, depth == 0);
@@ -247,6 +255,7 @@ impl PathTracer {
         index: usize,
         rng: &mut Rng,
         shadow: &mut ShadowQueue,
+        stats: &mut RenderStats,
     ) {
         let scene = ctx.scene;
         let lights = ctx.lights;
@@ -274,12 +283,15 @@ impl PathTracer {
         };
         let surf = surface_at(scene, &ray, &hit);
         let si = &surf.si;
-        if path.depth == 0 && culled(scene, &hit, si) {
-            // BackfaceCulling: the camera ray passes through; no vertex here.
-            path.culled += 1;
-            path.alive = path.culled <= MAX_CULLED_FACES;
-            path.ray = past(&ray, si, scene.shadow_ray_epsilon);
-            return;
+        if path.depth == 0 && back_of_triangle(scene, &hit, si) {
+            if scene.backface_culling {
+                // The camera ray passes through; no vertex here.
+                path.culled += 1;
+                path.alive = path.culled <= MAX_CULLED_FACES;
+                path.ray = past(&ray, si, scene.shadow_ray_epsilon);
+                return;
+            }
+            stats.camera_back_faces += 1;
         }
         // Beer's law for the segment just travelled inside a dielectric.
         if !si.front_face && surf.material.kind == MaterialKind::Dielectric {

@@ -51,8 +51,13 @@ pub const MAX_CULLED_FACES: u32 = 16;
 /// rays (refraction inside glass, shadow rays) always see both sides, and
 /// spheres are never culled.
 pub fn culled(scene: &Scene, hit: &Hit, si: &SurfaceInteraction) -> bool {
-    scene.backface_culling
-        && !si.front_face
+    scene.backface_culling && back_of_triangle(scene, hit, si)
+}
+
+/// True when `hit` met the back of a triangle (its winding normal points away
+/// from the ray's origin).
+pub fn back_of_triangle(scene: &Scene, hit: &Hit, si: &SurfaceInteraction) -> bool {
+    !si.front_face
         && scene
             .objects
             .get(hit.object as usize)

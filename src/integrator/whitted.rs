@@ -23,7 +23,7 @@
 //! Radiance units are the scene's: with the course's classic scenes these are
 //! display values (0–255) and the film clamps them for a PNG.
 
-use super::rays::{MAX_CULLED_FACES, culled, offset_ray, past, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, back_of_triangle, culled, offset_ray, past, shadow_ray};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, RenderContext, RenderStats};
 use crate::accel::Hit;
@@ -74,11 +74,15 @@ impl Whitted {
                 return self.miss(ctx, &ray, depth);
             };
             let surf = surface_at(ctx.scene, &ray, &hit);
-            if depth == 0 && skipped < MAX_CULLED_FACES && culled(ctx.scene, &hit, &surf.si) {
-                // BackfaceCulling: the camera ray passes through.
-                ray = past(&ray, &surf.si, ctx.scene.shadow_ray_epsilon);
-                skipped += 1;
-                continue;
+            if depth == 0 && back_of_triangle(ctx.scene, &hit, &surf.si) {
+                if !ctx.scene.backface_culling {
+                    stats.camera_back_faces += 1;
+                } else if skipped < MAX_CULLED_FACES {
+                    // The camera ray passes through.
+                    ray = past(&ray, &surf.si, ctx.scene.shadow_ray_epsilon);
+                    skipped += 1;
+                    continue;
+                }
             }
             break (hit, surf);
         };
@@ -249,6 +253,12 @@ impl Integrator for Whitted {
         let (mut shadow_rays, mut queued) = (Vec::new(), Vec::new());
         for i in 0..n {
             let mut surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
+            if let (Some(hit), Some(s)) = (&hits[i], &surf)
+                && back_of_triangle(ctx.scene, hit, &s.si)
+                && !ctx.scene.backface_culling
+            {
+                stats.camera_back_faces += 1;
+            }
             if let (Some(hit), Some(s)) = (&hits[i], &surf)
                 && culled(ctx.scene, hit, &s.si)
             {
