@@ -247,6 +247,7 @@ impl PathTracer {
     /// Advances one path by one vertex: its ray's `hit` (or miss), emission,
     /// a queued light sample, Russian roulette and the next BSDF sample.
     /// Clears `path.alive` when the path ends.
+    #[allow(clippy::too_many_arguments)]
     fn step(
         &self,
         ctx: &RenderContext<'_>,
