@@ -477,3 +477,61 @@ fn batched_paths_equal_single_paths() {
         }
     }
 }
+
+/// An `AreaLight` is not scene geometry, so BSDF sampling never finds it: the
+/// path tracer's light sample must then carry full weight (no MIS), and NEE
+/// with one bounce must give exactly the classic tracer's direct light.
+#[test]
+fn area_lights_get_full_weight_in_next_event_estimation() {
+    use ember::integrator::whitted::Whitted;
+    let mut s = empty_scene(1);
+    add(
+        &mut s,
+        quad([
+            Vec3::new(-3.0, -3.0, 0.0),
+            Vec3::new(3.0, -3.0, 0.0),
+            Vec3::new(3.0, 3.0, 0.0),
+            Vec3::new(-3.0, 3.0, 0.0),
+        ]),
+        Affine3A::IDENTITY,
+        lambert(Vec3::splat(0.5)),
+        None,
+    );
+    // A large light close to the floor: BSDF sampling would find much of it.
+    s.lights.push(LightDesc::Area {
+        center: Vec3::new(0.0, 0.0, 1.0),
+        edge_u: Vec3::new(3.0, 0.0, 0.0),
+        edge_v: Vec3::new(0.0, 3.0, 0.0),
+        radiance: Vec3::splat(2.0),
+    });
+    let accel = accel::build(Backend::Bvh, &s.shapes, &s.instances()).unwrap();
+    let lights = build_lights(&s);
+    let ctx = RenderContext {
+        scene: &s,
+        accel: accel.as_ref(),
+        lights: &lights,
+    };
+    let n = 40_000;
+    let mut rng = Rng::new(4, 4);
+    let mut stats = RenderStats::default();
+    let whitted = Whitted::new(None);
+    let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+    for _ in 0..n {
+        let l = whitted
+            .li(&ctx, &down_rays(&mut rng), &mut rng, &mut stats)
+            .x as f64;
+        sum += l;
+        sum2 += l * l;
+    }
+    let classic = sum / n as f64;
+    let se = ((sum2 / n as f64 - classic * classic).max(0.0) / n as f64).sqrt();
+    let t = tracer(true, true, false, 1, PathOverrides::default());
+    let (pt, pt_se) = estimate(&s, &t, n, 5, down_rays);
+    let tol = 4.0 * (se + pt_se.x as f64) + 0.01 * classic;
+    assert!(classic > 0.05, "the floor is lit: {classic}");
+    assert!(
+        (pt.x as f64 - classic).abs() <= tol,
+        "path tracer {} vs classic direct light {classic} (± {tol})",
+        pt.x
+    );
+}

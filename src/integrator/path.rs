@@ -507,7 +507,7 @@ impl PathTracer {
         let si = &surf.si;
         let u_pick = rng.next_f32();
         let u = rng.next_2d();
-        let (_, pmf, ls) = ctx.lights.sample_one(si.p, u_pick, u)?;
+        let (light, pmf, ls) = ctx.lights.sample_one(si.p, u_pick, u)?;
         let f = surf.bsdf.eval(si.wo, ls.wi);
         if f == Vec3::ZERO || !exceeds(ls.pdf, 0.0) || !exceeds(pmf, 0.0) {
             return None;
@@ -515,7 +515,9 @@ impl PathTracer {
         let eps = ctx.scene.shadow_ray_epsilon;
         let shadow = shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time);
         let pl = pmf * ls.pdf;
-        let w = if ls.delta || !bounce {
+        // Full weight where BSDF sampling cannot find this light: delta lights,
+        // the course's AreaLight (not scene geometry), a vertex that stops here.
+        let w = if ls.delta || !bounce || !ctx.lights.can_be_hit(light) {
             1.0
         } else {
             power_heuristic(pl, surf.bsdf.pdf(si.wo, ls.wi, strategy))

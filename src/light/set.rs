@@ -268,6 +268,17 @@ impl LightSet {
         Some((i, pmf, s))
     }
 
+    /// True when a ray can reach `light` by itself (mesh and sphere lights are
+    /// scene objects, the environment is what escaping rays see), so that BSDF
+    /// sampling competes with light sampling for it; false for point, spot and
+    /// directional lights and for `AreaLight`s, which are not scene geometry.
+    pub fn can_be_hit(&self, light: usize) -> bool {
+        matches!(
+            self.lights.get(light),
+            Some(Light::Mesh { .. } | Light::Sphere { .. } | Light::Environment(_))
+        )
+    }
+
     /// Probability that `sample_one` picks `light`.
     pub fn pmf(&self, light: usize) -> f32 {
         self.sampler.as_ref().map_or(0.0, |s| s.pmf(light))
