@@ -296,21 +296,17 @@ fn white_furnace_returns_the_environment() {
     }
 }
 
+/// The Lambertian floor [−3, 3]² at z = 0, facing up.
+fn add_floor(s: &mut Scene, albedo: Vec3) {
+    let corners = [(-3.0, -3.0), (3.0, -3.0), (3.0, 3.0), (-3.0, 3.0)];
+    let floor = quad(corners.map(|(x, y)| Vec3::new(x, y, 0.0)));
+    add(s, floor, Affine3A::IDENTITY, lambert(albedo), None);
+}
+
 /// A floor, a glossy sphere and a one-sided quad light facing down.
 fn mesh_light_scene() -> Scene {
     let mut s = empty_scene(3);
-    add(
-        &mut s,
-        quad([
-            Vec3::new(-3.0, -3.0, 0.0),
-            Vec3::new(3.0, -3.0, 0.0),
-            Vec3::new(3.0, 3.0, 0.0),
-            Vec3::new(-3.0, 3.0, 0.0),
-        ]),
-        Affine3A::IDENTITY,
-        lambert(Vec3::new(0.7, 0.6, 0.5)),
-        None,
-    );
+    add_floor(&mut s, Vec3::new(0.7, 0.6, 0.5));
     add(
         &mut s,
         Shape::Sphere(Sphere {
@@ -485,18 +481,7 @@ fn batched_paths_equal_single_paths() {
 fn area_lights_get_full_weight_in_next_event_estimation() {
     use ember::integrator::whitted::Whitted;
     let mut s = empty_scene(1);
-    add(
-        &mut s,
-        quad([
-            Vec3::new(-3.0, -3.0, 0.0),
-            Vec3::new(3.0, -3.0, 0.0),
-            Vec3::new(3.0, 3.0, 0.0),
-            Vec3::new(-3.0, 3.0, 0.0),
-        ]),
-        Affine3A::IDENTITY,
-        lambert(Vec3::splat(0.5)),
-        None,
-    );
+    add_floor(&mut s, Vec3::splat(0.5));
     // A large light close to the floor: BSDF sampling would find much of it.
     s.lights.push(LightDesc::Area {
         center: Vec3::new(0.0, 0.0, 1.0),
