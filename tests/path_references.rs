@@ -76,8 +76,15 @@ fn render(scene: &Scene, camera: &CameraDesc, spp: u32, ov: PathOverrides) -> Rg
     }
 }
 
-/// `(lum_ratio, block_mre)` of our render of camera `image_name` against its reference.
-fn against_reference(file: &str, image_name: &str, spp: u32) -> Option<(f64, f64)> {
+/// Our render of camera `image_name` of `file` (2019 pathTracing folder) with
+/// overrides `ov`, and its reference shrunk to the same size; `None` (skip)
+/// without ../shared/scenes.
+fn ours_and_reference(
+    file: &str,
+    image_name: &str,
+    spp: u32,
+    ov: PathOverrides,
+) -> Option<(RgbImage, RgbImage)> {
     let dir = scenes()?.join("course-2019/hw6/pathTracing");
     let scene = load(&dir.join(file), &LoadOptions::default())
         .unwrap()
@@ -87,9 +94,14 @@ fn against_reference(file: &str, image_name: &str, spp: u32) -> Option<(f64, f64
         .iter()
         .find(|c| c.image_name == image_name)
         .unwrap();
-    let ours = render(&scene, camera, spp, PathOverrides::default());
-    let reference = read_image(&dir.join(image_name)).unwrap();
-    let reference = shrink(&reference, SHRINK);
+    let ours = render(&scene, camera, spp, ov);
+    let reference = shrink(&read_image(&dir.join(image_name)).unwrap(), SHRINK);
+    Some((ours, reference))
+}
+
+/// `(lum_ratio, block_mre)` of our render of camera `image_name` against its reference.
+fn against_reference(file: &str, image_name: &str, spp: u32) -> Option<(f64, f64)> {
+    let (ours, reference) = ours_and_reference(file, image_name, spp, PathOverrides::default())?;
     let c = compare(&ours, &reference, 8).unwrap();
     eprintln!(
         "{image_name}: lum_ratio {:.4} block_mre {:.4}",
@@ -152,21 +164,11 @@ fn roulette_against_reference(
     spp: u32,
     roulette: Roulette,
 ) -> Option<(f64, f64)> {
-    let dir = scenes()?.join("course-2019/hw6/pathTracing");
-    let scene = load(&dir.join(file), &LoadOptions::default())
-        .unwrap()
-        .scene;
-    let camera = scene
-        .cameras
-        .iter()
-        .find(|c| c.image_name == image_name)
-        .unwrap();
     let ov = PathOverrides {
         roulette: Some(roulette),
         ..Default::default()
     };
-    let ours = render(&scene, camera, spp, ov);
-    let reference = shrink(&read_image(&dir.join(image_name)).unwrap(), SHRINK);
+    let (ours, reference) = ours_and_reference(file, image_name, spp, ov)?;
     let c = compare(&ours, &reference, 8).unwrap();
     let m = median_block_ratio(&ours, &reference, 8);
     eprintln!(
