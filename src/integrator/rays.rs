@@ -45,17 +45,11 @@ pub fn shadow_ray(p: Vec3, ng: Vec3, wi: Vec3, distance: f32, eps: f32, time: f3
 /// (a safety bound; real scenes need one or two).
 pub const MAX_CULLED_FACES: u32 = 16;
 
-/// True when `scene.backface_culling` hides this camera-ray hit: the ray met
-/// the back of a triangle (its winding normal points away from the camera).
-/// Only camera rays are culled, as the course describes culling: secondary
-/// rays (refraction inside glass, shadow rays) always see both sides, and
-/// spheres are never culled.
-pub fn culled(scene: &Scene, hit: &Hit, si: &SurfaceInteraction) -> bool {
-    scene.backface_culling && back_of_triangle(scene, hit, si)
-}
-
 /// True when `hit` met the back of a triangle (its winding normal points away
-/// from the ray's origin).
+/// from the ray's origin). With `scene.backface_culling`, camera rays pass
+/// through such hits, as the course describes culling: secondary rays
+/// (refraction inside glass, shadow rays) always see both sides, and spheres
+/// are never culled.
 pub fn back_of_triangle(scene: &Scene, hit: &Hit, si: &SurfaceInteraction) -> bool {
     !si.front_face
         && scene

@@ -23,7 +23,7 @@
 //! Radiance units are the scene's: with the course's classic scenes these are
 //! display values (0–255) and the film clamps them for a PNG.
 
-use super::rays::{MAX_CULLED_FACES, back_of_triangle, culled, offset_ray, past, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, back_of_triangle, offset_ray, past, shadow_ray};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, RenderContext, RenderStats};
 use crate::accel::Hit;
@@ -252,23 +252,20 @@ impl Integrator for Whitted {
         let mut surfaces = Vec::with_capacity(n);
         let (mut shadow_rays, mut queued) = (Vec::new(), Vec::new());
         for i in 0..n {
-            let mut surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
+            let surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
             if let (Some(hit), Some(s)) = (&hits[i], &surf)
                 && back_of_triangle(ctx.scene, hit, &s.si)
-                && !ctx.scene.backface_culling
             {
-                stats.camera_back_faces += 1;
-            }
-            if let (Some(hit), Some(s)) = (&hits[i], &surf)
-                && culled(ctx.scene, hit, &s.si)
-            {
-                // BackfaceCulling: this camera ray continues alone.
-                let next = past(&rays[i], &s.si, ctx.scene.shadow_ray_epsilon);
-                out[i] = self.trace(ctx, &next, 0, &mut rngs[i], stats);
-                hits[i] = None;
-                surf = None;
-                surfaces.push(surf);
-                continue;
+                if !ctx.scene.backface_culling {
+                    stats.camera_back_faces += 1;
+                } else {
+                    // BackfaceCulling: this camera ray continues alone.
+                    let next = past(&rays[i], &s.si, ctx.scene.shadow_ray_epsilon);
+                    out[i] = self.trace(ctx, &next, 0, &mut rngs[i], stats);
+                    hits[i] = None;
+                    surfaces.push(None);
+                    continue;
+                }
             }
             out[i] = match &surf {
                 None => self.miss(ctx, &rays[i], 0),
