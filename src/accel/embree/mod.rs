@@ -285,12 +285,29 @@ impl Accel for EmbreeAccel {
         }
     }
 
-    /// Ray by ray: Debian's Embree 3.13.5 `rtcOccluded16` never returned for
-    /// some rays of `tests::random` (a scene with spheres), so occlusion
-    /// packets are not used (see `packet.rs`).
-    fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], _coherent: bool) {
-        for (slot, ray) in out.iter_mut().zip(rays) {
-            *slot = self.occluded(ray);
+    /// Incoherent batches ray by ray; coherent ones as closest-hit packets
+    /// (`rtcIntersect16`: a ray is occluded iff it hits anything before its
+    /// `t_max`). Debian's Embree 3.13.5 `rtcOccluded16` never returned for
+    /// some rays of `tests::random` (a scene with spheres), so the occlusion
+    /// packet itself is not used (see `packet.rs`).
+    fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], coherent: bool) {
+        if !coherent {
+            for (slot, ray) in out.iter_mut().zip(rays) {
+                *slot = self.occluded(ray);
+            }
+            return;
+        }
+        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
+        let mut raw = [None; PACKET];
+        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
+            let n = rays.len().min(out.len());
+            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
+                *q = Self::query(ray);
+            }
+            self.scene.intersect16(&queries[..n], &mut raw[..n], true);
+            for (slot, h) in out[..n].iter_mut().zip(&raw[..n]) {
+                *slot = h.is_some();
+            }
         }
     }
 

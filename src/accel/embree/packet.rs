@@ -3,9 +3,10 @@
 //! differ as in `query.rs`). Packets pay off for coherent rays (camera rays of
 //! a pixel and its neighbours).
 //!
-//! There is deliberately no occlusion packet: on Debian's Embree 3.13.5,
+//! There is deliberately no occlusion packet (coherent shadow rays go as
+//! closest-hit packets instead, `EmbreeAccel::occluded_batch`): on Debian's Embree 3.13.5,
 //! `rtcOccluded16` never returned for some rays in a scene with sphere (point)
-//! geometry (the rays of `tests::random`), so occlusion stays ray by ray.
+//! geometry (the rays of `tests::random`).
 
 use super::ffi;
 use super::query::{RawHit, RayQuery};
