@@ -23,11 +23,12 @@ pub struct SurfaceInteraction {
     pub ng: Vec3,
     /// Unit shading normal (interpolated / bump-mapped), same hemisphere as `ng`.
     pub ns: Vec3,
-    /// Texture coordinates.
+    /// Texture coordinates (zero unless built with `Detail::Textured`).
     pub uv: Vec2,
     /// Object-space hit point (procedural textures).
     pub p_object: Vec3,
-    /// World-space ∂p/∂u and ∂p/∂v (bump and normal mapping).
+    /// World-space ∂p/∂u and ∂p/∂v (bump and normal mapping; meaningful only
+    /// with `Detail::Textured`).
     pub dpdu: Vec3,
     pub dpdv: Vec3,
     /// Unit direction towards the ray origin.
@@ -75,12 +76,18 @@ struct Local {
     dpdv: Vec3,
 }
 
-/// Builds the surface interaction of `hit` on `shape` placed by `instance`.
-///
-/// `flat` forces geometric normals even when the mesh has vertex normals. The ray
-/// is the one in whose frame `hit` was found (world space, with its shutter time).
-/// Never panics on degenerate input: zero-area triangles and points at the sphere's
-/// centre fall back to an arbitrary but unit normal and a tangent frame around it.
+/// How much of the differential geometry [`interaction_with`] computes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    /// Point, normals and `wo`: all an untextured material needs. `uv` is
+    /// zero and `dpdu`/`dpdv` are unspecified (this skips the sphere's
+    /// `acos`/`atan2` and the triangle's texture-space solve).
+    Shading,
+    /// Also texture coordinates and ∂p/∂u, ∂p/∂v (textures, bump mapping).
+    Textured,
+}
+
+/// [`interaction_with`] at [`Detail::Textured`].
 pub fn interaction(
     shape: &Shape,
     instance: &Instance,
@@ -88,6 +95,24 @@ pub fn interaction(
     ray: &Ray,
     hit: &Hit,
 ) -> SurfaceInteraction {
+    interaction_with(shape, instance, flat, ray, hit, Detail::Textured)
+}
+
+/// Builds the surface interaction of `hit` on `shape` placed by `instance`.
+///
+/// `flat` forces geometric normals even when the mesh has vertex normals. The ray
+/// is the one in whose frame `hit` was found (world space, with its shutter time).
+/// Never panics on degenerate input: zero-area triangles and points at the sphere's
+/// centre fall back to an arbitrary but unit normal and a tangent frame around it.
+pub fn interaction_with(
+    shape: &Shape,
+    instance: &Instance,
+    flat: bool,
+    ray: &Ray,
+    hit: &Hit,
+    detail: Detail,
+) -> SurfaceInteraction {
+    let textured = detail == Detail::Textured;
     // Most objects sit in the world untransformed: skip the matrix work for them.
     let identity = instance.is_identity();
     let xf = if identity {
@@ -95,15 +120,21 @@ pub fn interaction(
     } else {
         instance.transform_at(ray.time)
     };
-    let local = match shape {
-        Shape::Mesh(mesh) => mesh_local(mesh, hit, flat),
-        Shape::Sphere(sphere) => sphere_local(sphere, (!identity).then_some(&xf), ray, hit),
-    };
     // Normals transform with the inverse transpose of the linear part.
-    let normal_xf = if identity {
-        Mat3A::IDENTITY
+    let (to_object, normal_xf) = if identity {
+        (Affine3A::IDENTITY, Mat3A::IDENTITY)
     } else {
-        normal_matrix(&xf)
+        inverse_and_normal_matrix(&xf)
+    };
+    let local = match shape {
+        Shape::Mesh(mesh) => mesh_local(mesh, hit, flat, textured),
+        Shape::Sphere(sphere) => sphere_local(
+            sphere,
+            (!identity).then_some(&to_object),
+            ray,
+            hit,
+            textured,
+        ),
     };
     let p = if identity {
         local.p
@@ -136,12 +167,12 @@ pub fn interaction(
         ns,
         uv: local.uv,
         p_object: local.p,
-        dpdu: if identity {
+        dpdu: if identity || !textured {
             local.dpdu
         } else {
             xf.transform_vector3(local.dpdu)
         },
-        dpdv: if identity {
+        dpdv: if identity || !textured {
             local.dpdv
         } else {
             xf.transform_vector3(local.dpdv)
@@ -154,14 +185,20 @@ pub fn interaction(
     }
 }
 
-/// Inverse transpose of the linear part (identity when the transform is singular).
-fn normal_matrix(xf: &Affine3A) -> Mat3A {
+/// The inverse of `xf` and the inverse transpose of its linear part (both the
+/// identity when the transform is singular), from one matrix inversion.
+fn inverse_and_normal_matrix(xf: &Affine3A) -> (Affine3A, Mat3A) {
     let m = xf.matrix3;
     let det = m.determinant();
     if det.abs() > 1e-30 && det.is_finite() {
-        m.inverse().transpose()
+        let inv = m.inverse();
+        let to_object = Affine3A {
+            matrix3: inv,
+            translation: -(inv * xf.translation),
+        };
+        (to_object, inv.transpose())
     } else {
-        Mat3A::IDENTITY
+        (Affine3A::IDENTITY, Mat3A::IDENTITY)
     }
 }
 
@@ -173,7 +210,7 @@ fn safe_normalize(v: Vec3A, fallback: Vec3) -> Vec3 {
     }
 }
 
-fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool) -> Local {
+fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Local {
     let prim = (hit.prim as usize).min(mesh.indices.len().saturating_sub(1));
     let Some(idx) = mesh.indices.get(prim) else {
         return Local {
@@ -207,6 +244,16 @@ fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool) -> Local {
         None
     };
 
+    if !textured {
+        return Local {
+            p,
+            ng,
+            ns,
+            uv: Vec2::ZERO,
+            dpdu: e1,
+            dpdv: e2,
+        };
+    }
     // Without texture coordinates the barycentrics (b1, b2) serve as (u, v), so that
     // ∂p/∂u = p1 − p0 and ∂p/∂v = p2 − p0 exactly.
     let (uv, mut dpdu, mut dpdv) = if mesh.uvs.len() == mesh.positions.len() && !mesh.uvs.is_empty()
@@ -252,13 +299,19 @@ pub fn sphere_uv(d: Vec3) -> (Vec2, f32, f32) {
     (Vec2::new((PI - phi) / (2.0 * PI), theta / PI), theta, phi)
 }
 
-/// `xf` is the object-to-world transform, `None` for the identity.
-fn sphere_local(sphere: &Sphere, xf: Option<&Affine3A>, ray: &Ray, hit: &Hit) -> Local {
+/// `to_object` is the world-to-object transform, `None` for the identity.
+fn sphere_local(
+    sphere: &Sphere,
+    to_object: Option<&Affine3A>,
+    ray: &Ray,
+    hit: &Hit,
+    textured: bool,
+) -> Local {
     // Back to object space, then project onto the sphere to remove the error of
     // origin + t·dir.
     let p_world = ray.at(hit.t);
-    let p_obj = match xf {
-        Some(xf) => xf.inverse().transform_point3(p_world),
+    let p_obj = match to_object {
+        Some(m) => m.transform_point3(p_world),
         None => p_world,
     };
     let d = match (p_obj - sphere.center).try_normalize() {
@@ -267,6 +320,16 @@ fn sphere_local(sphere: &Sphere, xf: Option<&Affine3A>, ray: &Ray, hit: &Hit) ->
     };
     let r = sphere.radius;
     let p = sphere.center + d * r;
+    if !textured {
+        return Local {
+            p,
+            ng: d,
+            ns: None,
+            uv: Vec2::ZERO,
+            dpdu: Vec3::ZERO,
+            dpdv: Vec3::ZERO,
+        };
+    }
     let (uv, _, _) = sphere_uv(d);
     // sin/cos of θ = acos(d.y) and φ = atan2(d.z, d.x), straight from d.
     let cos_t = d.y.clamp(-1.0, 1.0);

@@ -259,3 +259,33 @@ fn degenerate_triangles_do_not_produce_nan() {
     }
     assert!((si.ng.length() - 1.0).abs() < 1e-5);
 }
+
+#[test]
+fn shading_detail_matches_the_textured_interaction() {
+    // Ellipsoid, translated sphere, smooth mesh under a shear: everything but
+    // uv and the tangents must be the same at both levels of detail.
+    let xfs = [
+        Affine3A::from_scale(Vec3::new(2.0, 0.5, 1.0)),
+        Affine3A::from_translation(Vec3::new(0.0, 0.0, -5.0)),
+        Affine3A::from_cols_array(&[1.0, 0.3, 0.0, 0.0, 1.0, 0.2, 0.1, 0.0, 1.5, 0.5, -1.0, 2.0]),
+    ];
+    let shapes = [unit_sphere(), quad_mesh(true, true)];
+    for (shape, xf) in shapes.iter().flat_map(|s| xfs.iter().map(move |x| (s, x))) {
+        let inst = instance(*xf);
+        let target = xf.transform_point3(Vec3::new(0.3, 0.4, 0.0).normalize() * 0.9);
+        let ray = ray_to(xf.transform_point3(Vec3::new(0.1, 0.2, 3.0)), target);
+        let h = hit(0.9, 0.25, 0.5);
+        let full = interaction_with(shape, &inst, false, &ray, &h, Detail::Textured);
+        let lean = interaction_with(shape, &inst, false, &ray, &h, Detail::Shading);
+        for (a, b) in [
+            (full.p, lean.p),
+            (full.ng, lean.ng),
+            (full.ns, lean.ns),
+            (full.wo, lean.wo),
+        ] {
+            assert!((a - b).length() <= 1e-6 * a.length().max(1.0), "{a} vs {b}");
+        }
+        assert_eq!(full.front_face, lean.front_face);
+        assert_eq!(full.p_object, lean.p_object);
+    }
+}

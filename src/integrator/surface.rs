@@ -5,7 +5,10 @@
 use crate::accel::Hit;
 use crate::bsdf::Bsdf;
 use crate::camera::CameraDesc;
-use crate::geometry::{Ray, SurfaceInteraction, interaction::interaction};
+use crate::geometry::{
+    Ray, SurfaceInteraction,
+    interaction::{Detail, interaction_with},
+};
 use crate::material::Material;
 use crate::scene::Scene;
 use crate::texture::decal;
@@ -60,7 +63,19 @@ pub fn surface_at_footprint<'a>(
     let object = &scene.objects[hit.object as usize];
     let shape = &scene.shapes[object.instance.shape as usize];
     let material = &scene.materials[object.material as usize];
-    let mut si = interaction(shape, &object.instance, object.flat_shading, ray, hit);
+    let detail = if object.textures.is_empty() {
+        Detail::Shading
+    } else {
+        Detail::Textured
+    };
+    let mut si = interaction_with(
+        shape,
+        &object.instance,
+        object.flat_shading,
+        ray,
+        hit,
+        detail,
+    );
     let mut shade = decal::Shade {
         kd: material.diffuse,
         ks: material.specular,
