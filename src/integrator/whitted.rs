@@ -138,6 +138,17 @@ impl Whitted {
         l
     }
 
+    /// False when [`finish`](Self::finish) would return `l` unchanged (no
+    /// specular branch to follow, no absorption to apply) without drawing
+    /// from the sample's stream.
+    fn has_work_to_finish(&self, ctx: &RenderContext<'_>, surf: &Surface<'_>, depth: u32) -> bool {
+        let branches = depth < ctx.scene.max_recursion_depth && surf.bsdf.specular.is_some();
+        let absorbs = !surf.si.front_face
+            && surf.material.kind == MaterialKind::Dielectric
+            && surf.material.absorption_coefficient != Vec3::ZERO;
+        branches || absorbs
+    }
+
     /// Radiance of a ray that left the scene.
     fn miss(&self, ctx: &RenderContext<'_>, ray: &Ray, depth: u32) -> Vec3 {
         let scene = ctx.scene;
@@ -249,36 +260,38 @@ impl Integrator for Whitted {
         let mut hits = vec![None; n];
         stats.rays += n as u64;
         ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
-        let mut surfaces = Vec::with_capacity(n);
-        let (mut shadow_rays, mut queued) = (Vec::new(), Vec::new());
+        // Only the surfaces `finish` has work for are kept (a `Surface` is a
+        // few hundred bytes; copying every one showed up in profiles).
+        let mut pending = Vec::new();
+        let (mut shadow_rays, mut queued) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for i in 0..n {
-            let surf = hits[i].map(|hit| surface_at(ctx.scene, &rays[i], &hit));
-            if let (Some(hit), Some(s)) = (&hits[i], &surf)
-                && back_of_triangle(ctx.scene, hit, &s.si)
-            {
+            let Some(hit) = hits[i] else {
+                out[i] = self.miss(ctx, &rays[i], 0);
+                continue;
+            };
+            let surf = surface_at(ctx.scene, &rays[i], &hit);
+            if back_of_triangle(ctx.scene, &hit, &surf.si) {
                 if !ctx.scene.backface_culling {
                     stats.camera_back_faces += 1;
                 } else {
                     // BackfaceCulling: this camera ray continues alone.
-                    let next = past(&rays[i], &s.si, ctx.scene.shadow_ray_epsilon);
+                    let next = past(&rays[i], &surf.si, ctx.scene.shadow_ray_epsilon);
                     out[i] = self.trace(ctx, &next, 0, &mut rngs[i], stats);
-                    hits[i] = None;
-                    surfaces.push(None);
                     continue;
                 }
             }
-            out[i] = match &surf {
-                None => self.miss(ctx, &rays[i], 0),
-                Some(s) if s.replace_all.is_some() => s.replace_all.unwrap_or_default(),
-                Some(s) => {
-                    direct_light(ctx, s, rays[i].time, &mut rngs[i], |shadow, c| {
-                        shadow_rays.push(shadow);
-                        queued.push((i, c));
-                    });
-                    local_light(ctx, s)
-                }
-            };
-            surfaces.push(surf);
+            if let Some(c) = surf.replace_all {
+                out[i] = c;
+                continue;
+            }
+            direct_light(ctx, &surf, rays[i].time, &mut rngs[i], |shadow, c| {
+                shadow_rays.push(shadow);
+                queued.push((i, c));
+            });
+            out[i] = local_light(ctx, &surf);
+            if self.has_work_to_finish(ctx, &surf, 0) {
+                pending.push((i, hit, surf));
+            }
         }
         let mut blocked = vec![false; shadow_rays.len()];
         stats.rays += shadow_rays.len() as u64;
@@ -288,12 +301,9 @@ impl Integrator for Whitted {
                 out[i] += c;
             }
         }
-        for i in 0..n {
-            if let (Some(hit), Some(surf)) = (&hits[i], &surfaces[i])
-                && surf.replace_all.is_none()
-            {
-                out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
-            }
+        for (i, hit, surf) in &pending {
+            let i = *i;
+            out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
         }
     }
 }

@@ -18,6 +18,19 @@ use crate::light::exceeds;
 use crate::math::{Frame, PI, luminance, warp};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 
+/// The cone of directions that sees a sphere of squared radius `r2` from
+/// squared distance `d2 > r2`: `(1 − cos θmax, uniform solid-angle pdf)`, the
+/// first without cancellation for small spheres, the second without a division
+/// by it (`1 / (2π (1 − cos θmax)) = (1 + cos θmax) d² / (2π r²)`).
+fn visible_cone(d2: f32, r2: f32) -> (f32, f32) {
+    let sin2 = r2 / d2;
+    let cos_max = (1.0 - sin2).max(0.0).sqrt();
+    (
+        sin2 / (1.0 + cos_max),
+        (1.0 + cos_max) * d2 / (2.0 * PI * r2),
+    )
+}
+
 /// An emissive sphere or ellipsoid, emitting `radiance` from its surface on both
 /// sides (the outside is what a scene sees; the inside only matters for points
 /// enclosed by the light).
@@ -35,6 +48,7 @@ pub struct SphereLight {
     /// World-space centre and radius (meaningful for a similarity only).
     world_center: Vec3,
     world_radius: f32,
+    inv_world_radius: f32,
     /// World-space surface area (exact for spheres, numerical for ellipsoids).
     pub area: f32,
     pub radiance: Vec3,
@@ -71,6 +85,7 @@ impl SphereLight {
             similarity,
             world_center: to_world.transform_point3(center),
             world_radius: radius * s2.sqrt(),
+            inv_world_radius: 1.0 / (radius * s2.sqrt()),
             area: 0.0,
             radiance,
         };
@@ -114,19 +129,15 @@ impl SphereLight {
         let d2 = dc.length_squared();
         let r2 = self.radius * self.radius;
         let (x, pdf_o) = if d2 > r2 * 1.0001 {
-            let dist = d2.sqrt();
-            let sin2 = r2 / d2;
-            let cos_max = (1.0 - sin2).max(0.0).sqrt();
-            // 1 − cos_max without cancellation for small spheres.
-            let one_minus = sin2 / (1.0 + cos_max);
-            let frame = Frame::from_normal(dc / dist);
-            let w = frame.to_world(warp::uniform_cone(u, cos_max));
+            let (one_minus, pdf) = visible_cone(d2, r2);
+            let frame = Frame::from_normal(dc / d2.sqrt());
+            let w = frame.to_world(warp::uniform_cone_narrow(u, one_minus));
             // Nearest intersection of q + t·w with the sphere (tangent point when
             // rounding puts the ray just outside).
             let b = w.dot(dc);
             let disc = (r2 - (d2 - b * b)).max(0.0);
             let t = (b - disc.sqrt()).max(0.0);
-            (q + t * w, 1.0 / (2.0 * PI * one_minus))
+            (q + t * w, pdf)
         } else {
             let n = warp::uniform_sphere(u);
             let x = self.center + self.radius * n;
@@ -170,23 +181,20 @@ impl SphereLight {
             let x = c + r * n;
             return ShapeSample::from_area(p, x, n, 1.0 / (4.0 * PI * r2));
         }
-        let dist = d2.sqrt();
-        let sin2 = r2 / d2;
-        let cos_max = (1.0 - sin2).max(0.0).sqrt();
-        // 1 − cos_max without cancellation for small spheres.
-        let one_minus = sin2 / (1.0 + cos_max);
-        let w = Frame::from_normal(dc / dist).to_world(warp::uniform_cone(u, cos_max));
+        let (one_minus, pdf) = visible_cone(d2, r2);
+        let w = Frame::from_normal(dc * d2.sqrt().recip())
+            .to_world(warp::uniform_cone_narrow(u, one_minus));
         let b = w.dot(dc);
         let disc = (r2 - (d2 - b * b)).max(0.0);
         let t = (b - disc.sqrt()).max(0.0);
         let x = p + t * w;
-        let pdf = 1.0 / (2.0 * PI * one_minus);
         if !exceeds(t, 0.0) || !pdf.is_finite() {
             return None;
         }
         Some(ShapeSample {
             p: x,
-            n: ((x - c) / r).normalize_or_zero(),
+            // On the sphere up to rounding: unit length to ~1e-6 without a sqrt.
+            n: (x - c) * self.inv_world_radius,
             wi: w,
             distance: t,
             pdf,
@@ -233,9 +241,7 @@ impl SphereLight {
             let d2 = (c - p_ref).length_squared();
             let r2 = r * r;
             if d2 > r2 * 1.0001 {
-                let sin2 = r2 / d2;
-                let cos_max = (1.0 - sin2).max(0.0).sqrt();
-                return 1.0 / (2.0 * PI * (sin2 / (1.0 + cos_max)));
+                return visible_cone(d2, r2).1;
             }
             let Some(n) = (p_light - c).try_normalize() else {
                 return 0.0;
@@ -252,9 +258,7 @@ impl SphereLight {
         };
         let x = self.center + self.radius * n_o;
         let pdf_o = if d2 > r2 * 1.0001 {
-            let sin2 = r2 / d2;
-            let cos_max = (1.0 - sin2).max(0.0).sqrt();
-            1.0 / (2.0 * PI * (sin2 / (1.0 + cos_max)))
+            visible_cone(d2, r2).1
         } else {
             let w = x - q;
             let do2 = w.length_squared();

@@ -62,6 +62,16 @@ pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
     Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
 }
 
+/// [`uniform_cone`] given `1 − cos_max` (`one_minus_cos_max`), which callers
+/// can compute without cancellation for narrow cones; the same density.
+pub fn uniform_cone_narrow(u: Vec2, one_minus_cos_max: f32) -> Vec3 {
+    let a = u.x * one_minus_cos_max; // 1 − cos θ
+    let cos_t = 1.0 - a;
+    let sin_t = (a * (2.0 - a)).max(0.0).sqrt();
+    let (sin_p, cos_p) = (2.0 * PI * u.y).sin_cos();
+    Vec3::new(sin_t * cos_p, sin_t * sin_p, cos_t)
+}
+
 pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
     1.0 / (2.0 * PI * (1.0 - cos_max))
 }
