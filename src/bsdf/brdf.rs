@@ -119,18 +119,18 @@ impl SmoothBrdf {
         }
         let p = self.exponent;
         let v = match self.kind {
-            BrdfKind::OriginalPhong => self.kd * ci + self.ks * cos_r(wo, wi).powf(p),
+            BrdfKind::OriginalPhong => self.kd * ci + self.ks * lobe_pow(cos_r(wo, wi), p),
             BrdfKind::ModifiedPhong => {
-                let c = cos_r(wo, wi).powf(p);
+                let c = lobe_pow(cos_r(wo, wi), p);
                 if self.normalized {
                     (self.kd * INV_PI + self.ks * ((p + 2.0) * INV_2PI * c)) * ci
                 } else {
                     (self.kd + self.ks * c) * ci
                 }
             }
-            BrdfKind::OriginalBlinnPhong => self.kd * ci + self.ks * cos_h(wo, wi).powf(p),
+            BrdfKind::OriginalBlinnPhong => self.kd * ci + self.ks * lobe_pow(cos_h(wo, wi), p),
             BrdfKind::ModifiedBlinnPhong => {
-                let c = cos_h(wo, wi).powf(p);
+                let c = lobe_pow(cos_h(wo, wi), p);
                 if self.normalized {
                     (self.kd * INV_PI + self.ks * ((p + 8.0) / (8.0 * PI) * c)) * ci
                 } else {
@@ -166,7 +166,7 @@ impl SmoothBrdf {
             return Vec3::ZERO;
         }
         let p = self.exponent;
-        let d = (p + 2.0) * INV_2PI * nh.powf(p);
+        let d = (p + 2.0) * INV_2PI * lobe_pow(nh, p);
         let f = fresnel::schlick(oh, self.eta);
         let g = (2.0 * nh * co / oh).min(2.0 * nh * ci / oh).min(1.0);
         let kd = if self.kd_fresnel {
@@ -220,7 +220,7 @@ impl SmoothBrdf {
         }
         let p = self.exponent;
         let pdf = if self.phong_lobe() {
-            (p + 1.0) * INV_2PI * cos_r(wo, wi).powf(p)
+            (p + 1.0) * INV_2PI * lobe_pow(cos_r(wo, wi), p)
         } else {
             let Some(h) = (wo + wi).try_normalize() else {
                 return 0.0;
@@ -229,7 +229,7 @@ impl SmoothBrdf {
             if !(oh > 0.0 && h.z > 0.0) {
                 return 0.0;
             }
-            (p + 1.0) * INV_2PI * h.z.powf(p) / (4.0 * oh)
+            (p + 1.0) * INV_2PI * lobe_pow(h.z, p) / (4.0 * oh)
         };
         if pdf.is_finite() { pdf } else { 0.0 }
     }
@@ -267,6 +267,15 @@ impl SmoothBrdf {
     }
 }
 
+/// `c^p` for a lobe cosine `c` in [0, 1] and exponent `p ≥ 0`, or 0 where it is
+/// below 1e-12 (a skipped `powf`): `c^p = e^{p ln c} ≤ e^{−p (1 − c)}`, so
+/// `p (1 − c) > 28` bounds it by e^{−28} ≈ 7e−13. Most directions of a sharp
+/// lobe take the shortcut.
+#[inline]
+fn lobe_pow(c: f32, p: f32) -> f32 {
+    if p * (1.0 - c) > 28.0 { 0.0 } else { c.powf(p) }
+}
+
 /// cos α_r, clamped at 0: `wo` against the mirror image of `wi` about +z.
 #[inline]
 fn cos_r(wo: Vec3, wi: Vec3) -> f32 {
@@ -288,4 +297,26 @@ fn power_cosine(u: Vec2, p: f32) -> Vec3 {
     let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
     let phi = 2.0 * PI * u.y;
     Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
+}
+
+#[cfg(test)]
+mod lobe_pow_tests {
+    use super::lobe_pow;
+
+    #[test]
+    fn lobe_pow_is_powf_up_to_1e12() {
+        for p in [0.0f32, 0.5, 1.0, 10.0, 90.0, 600.0, 1e4] {
+            for i in 0..=1000 {
+                let c = i as f32 / 1000.0;
+                let (fast, exact) = (lobe_pow(c, p), c.powf(p));
+                assert!((fast - exact).abs() <= 1e-12, "{c}^{p}: {fast} vs {exact}");
+                if fast != 0.0 {
+                    assert_eq!(fast, exact);
+                }
+            }
+        }
+        // The shortcut is taken where it matters (sharp lobes, off the peak).
+        assert_eq!(lobe_pow(0.5, 90.0), 0.0);
+        assert!(lobe_pow(0.999, 90.0) > 0.9);
+    }
 }
