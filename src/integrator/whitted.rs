@@ -29,6 +29,7 @@ use super::{Integrator, RenderContext, RenderStats};
 use crate::accel::Hit;
 use crate::camera::Camera;
 use crate::geometry::Ray;
+use crate::light::LightSample;
 use crate::material::MaterialKind;
 use crate::math::Rng;
 use crate::texture::{Texture, TextureKind};
@@ -194,27 +195,54 @@ fn direct_light(
     rng: &mut Rng,
     mut add: impl FnMut(Ray, Vec3),
 ) {
+    sample_lights(ctx, surf, rng, |ls| {
+        if let Some((shadow, c)) = light_contribution(ctx, surf, &ls, time) {
+            add(shadow, c);
+        }
+    });
+}
+
+/// The light samples of [`direct_light`] (one per light, in light order, one
+/// 2D sample drawn from `rng` each), before the BSDF: calls `add` for each
+/// usable one. Nothing is drawn for a surface without a smooth part.
+fn sample_lights(
+    ctx: &RenderContext<'_>,
+    surf: &Surface<'_>,
+    rng: &mut Rng,
+    mut add: impl FnMut(LightSample),
+) {
     if !surf.bsdf.has_smooth() {
         return;
     }
-    let si = &surf.si;
-    let eps = ctx.scene.shadow_ray_epsilon;
     for light in 0..ctx.lights.len() {
-        let Some(ls) = ctx.lights.sample_li(light, si.p, rng.next_2d()) else {
+        let Some(ls) = ctx.lights.sample_li(light, surf.si.p, rng.next_2d()) else {
             continue;
         };
         if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
             continue;
         }
-        let f = surf.bsdf.eval(si.wo, ls.wi);
-        if f == Vec3::ZERO {
-            continue;
-        }
-        add(
-            shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time),
-            f * ls.li / ls.pdf,
-        );
+        add(ls);
     }
+}
+
+/// The shadow ray and the radiance it brings if unoccluded, for light sample
+/// `ls` at `surf`; `None` where the BSDF is zero.
+fn light_contribution(
+    ctx: &RenderContext<'_>,
+    surf: &Surface<'_>,
+    ls: &LightSample,
+    time: f32,
+) -> Option<(Ray, Vec3)> {
+    let si = &surf.si;
+    let f = surf.bsdf.eval(si.wo, ls.wi);
+    if f == Vec3::ZERO {
+        return None;
+    }
+    let eps = ctx.scene.shadow_ray_epsilon;
+    Some((
+        shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time),
+        f * ls.li / ls.pdf,
+    ))
 }
 
 /// Texture coordinates of screen position `screen` (`[0, 1]²`, top-left origin)
@@ -260,10 +288,10 @@ impl Integrator for Whitted {
         let mut hits = vec![None; n];
         stats.rays += n as u64;
         ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
-        // Only the surfaces `finish` has work for are kept (a `Surface` is a
-        // few hundred bytes; copying every one showed up in profiles).
-        let mut pending = Vec::new();
-        let (mut shadow_rays, mut queued) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        // Stage by stage over the batch (shade all hits, sample all lights,
+        // evaluate all BSDFs): each loop body is short enough for the CPU to
+        // overlap the square-root and division chains of neighbouring samples.
+        let mut surfaces = Vec::with_capacity(n);
         for i in 0..n {
             let Some(hit) = hits[i] else {
                 out[i] = self.miss(ctx, &rays[i], 0);
@@ -284,13 +312,19 @@ impl Integrator for Whitted {
                 out[i] = c;
                 continue;
             }
-            direct_light(ctx, &surf, rays[i].time, &mut rngs[i], |shadow, c| {
-                shadow_rays.push(shadow);
-                queued.push((i, c));
-            });
             out[i] = local_light(ctx, &surf);
-            if self.has_work_to_finish(ctx, &surf, 0) {
-                pending.push((i, hit, surf));
+            surfaces.push((i, hit, surf));
+        }
+        let mut light_samples = Vec::with_capacity(surfaces.len());
+        for (k, (i, _, surf)) in surfaces.iter().enumerate() {
+            sample_lights(ctx, surf, &mut rngs[*i], |ls| light_samples.push((k, ls)));
+        }
+        let (mut shadow_rays, mut queued) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        for (k, ls) in &light_samples {
+            let (i, _, surf) = &surfaces[*k];
+            if let Some((shadow, c)) = light_contribution(ctx, surf, ls, rays[*i].time) {
+                shadow_rays.push(shadow);
+                queued.push((*i, c));
             }
         }
         let mut blocked = vec![false; shadow_rays.len()];
@@ -301,9 +335,11 @@ impl Integrator for Whitted {
                 out[i] += c;
             }
         }
-        for (i, hit, surf) in &pending {
-            let i = *i;
-            out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
+        for (i, hit, surf) in &surfaces {
+            if self.has_work_to_finish(ctx, surf, 0) {
+                let i = *i;
+                out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
+            }
         }
     }
 }
