@@ -11,7 +11,7 @@
 
 use super::{Instance, Ray, Shape, Sphere, TriangleMesh};
 use crate::accel::Hit;
-use crate::math::PI;
+use crate::math::{PI, fast};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 
 /// A ray–surface intersection in world space.
@@ -147,7 +147,7 @@ pub fn interaction_with(
     let dir = if (len2 - 1.0).abs() < 1e-6 {
         ray.dir
     } else {
-        ray.dir.normalize_or_zero()
+        fast::try_normalize(ray.dir).unwrap_or(Vec3::ZERO)
     };
     let wo = if dir == Vec3::ZERO { ng } else { -dir };
     let front_face = wo.dot(ng) >= 0.0;
@@ -203,11 +203,7 @@ fn inverse_and_normal_matrix(xf: &Affine3A) -> (Affine3A, Mat3A) {
 }
 
 fn safe_normalize(v: Vec3A, fallback: Vec3) -> Vec3 {
-    let v = Vec3::from(v);
-    match v.try_normalize() {
-        Some(n) => n,
-        None => fallback,
-    }
+    fast::try_normalize(Vec3::from(v)).unwrap_or(fallback)
 }
 
 fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Local {

@@ -3,6 +3,7 @@
 
 use crate::accel::Hit;
 use crate::geometry::{Ray, Shape, SurfaceInteraction};
+use crate::math::fast;
 use crate::scene::Scene;
 use glam::Vec3;
 
@@ -34,8 +35,14 @@ pub fn shadow_ray(p: Vec3, ng: Vec3, wi: Vec3, distance: f32, eps: f32, time: f3
     let side = if ng.dot(wi) >= 0.0 { ng } else { -ng };
     let origin = p + side * eps;
     let d = p + wi * distance - origin;
-    let len = d.length();
-    let mut ray = Ray::new(origin, if len > 0.0 { d / len } else { wi });
+    let len2 = d.length_squared();
+    let (len, dir) = if len2 > 1e-30 && len2.is_finite() {
+        let r = fast::rsqrt(len2);
+        (len2 * r, d * r)
+    } else {
+        (len2.sqrt(), wi)
+    };
+    let mut ray = Ray::new(origin, dir);
     ray.t_max = (len * (1.0 - 1e-4) - eps).max(0.0);
     ray.time = time;
     ray

@@ -316,8 +316,20 @@ mod tests {
             );
             // 0.25·p0 + 0.25·p1 + 0.5·p2.
             assert!((surf.si.p - Vec3::new(3.0, 2.0, 0.0)).length() < 1e-6);
-            // uv of the quad's first triangle at barycentrics (0.25, 0.5).
-            assert!((surf.si.uv - Vec2::new(0.75, 0.5)).length() < 1e-6);
+            // An untextured object skips texture coordinates (Detail::Shading)...
+            assert_eq!(surf.si.uv, Vec2::ZERO);
+            // ...which the full interaction has: the quad's first triangle at
+            // barycentrics (0.25, 0.5).
+            let o = &s.objects[1];
+            let shape = &s.shapes[o.instance.shape as usize];
+            let full = crate::geometry::interaction::interaction(
+                shape,
+                &o.instance,
+                o.flat_shading,
+                &ray,
+                &hit(3.0, 0.25, 0.5, 1, 0),
+            );
+            assert!((full.uv - Vec2::new(0.75, 0.5)).length() < 1e-6);
         }
     }
 

@@ -113,17 +113,27 @@ impl ShapeSample {
     /// From an area-density sample `p_light` (normal `n`, area pdf `pdf_area`) as
     /// seen from `p_ref`; `None` when the conversion degenerates (grazing, coincident).
     pub fn from_area(p_ref: Vec3, p_light: Vec3, n: Vec3, pdf_area: f32) -> Option<Self> {
-        let pdf = area_to_solid_angle(pdf_area, p_ref, p_light, n);
+        let d = p_light - p_ref;
+        let d2 = d.length_squared();
+        if !(d2 > 1e-30 && d2.is_finite()) {
+            return None;
+        }
+        let inv_distance = crate::math::fast::rsqrt(d2);
+        let wi = d * inv_distance;
+        // pdf_area · d² / |cos θ_light|, as `area_to_solid_angle`.
+        let cos = n.dot(wi).abs();
+        if !exceeds(cos, 1e-7) {
+            return None;
+        }
+        let pdf = pdf_area * d2 / cos;
         if !exceeds(pdf, 0.0) || !pdf.is_finite() {
             return None;
         }
-        let d = p_light - p_ref;
-        let distance = d.length();
         Some(ShapeSample {
             p: p_light,
             n,
-            wi: d / distance,
-            distance,
+            wi,
+            distance: d2 * inv_distance,
             pdf,
         })
     }

@@ -6,6 +6,7 @@
 
 pub mod chi2;
 pub mod distribution;
+pub mod fast;
 pub mod frame;
 pub mod rng;
 pub mod warp;
