@@ -43,6 +43,35 @@ fn png_without_tonemap_is_clamped_values() {
 }
 
 #[test]
+fn ppm_and_jpeg_hold_the_png_pixels() {
+    let dir = scratch("ppm");
+    let px = gradient(4, 3);
+    for name in ["out.png", "out.ppm", "out.jpg"] {
+        assert_eq!(
+            write_image(&dir, name, 4, 3, &px, None).unwrap(),
+            vec![dir.join(name)]
+        );
+    }
+    assert_eq!(entries(&dir), vec!["out.jpg", "out.png", "out.ppm"]);
+    // P6 header, then the PNG's bytes exactly.
+    let ppm = fs::read(dir.join("out.ppm")).unwrap();
+    let header = b"P6\n4 3\n255\n";
+    assert_eq!(&ppm[..header.len()], header);
+    let png = image::open(dir.join("out.png")).unwrap().to_rgb8();
+    assert_eq!(&ppm[header.len()..], png.as_raw().as_slice());
+    // JPEG is lossy: close to the PNG on average.
+    let jpg = image::open(dir.join("out.jpg")).unwrap().to_rgb8();
+    assert_eq!((jpg.width(), jpg.height()), (4, 3));
+    let diff: i32 = jpg
+        .as_raw()
+        .iter()
+        .zip(png.as_raw())
+        .map(|(&a, &b)| (a as i32 - b as i32).abs())
+        .sum();
+    assert!(diff / 36 < 12, "mean JPEG error {}", diff / 36);
+}
+
+#[test]
 fn exr_is_linear_and_comes_with_a_png() {
     let dir = scratch("exr");
     let px = gradient(5, 2);

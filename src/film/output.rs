@@ -1,4 +1,4 @@
-//! Output files: 8-bit PNG, linear float EXR and Radiance HDR.
+//! Output files: 8-bit PNG, PPM and JPEG, linear float EXR and Radiance HDR.
 //!
 //! Every file is written whole or not at all: the bytes go to a hidden
 //! temporary file in the destination folder, which is renamed over the final
@@ -7,7 +7,9 @@
 //!
 //! What an `ImageName` produces (course 2019 hw5, 2022 hw5):
 //! - `name.png`: tonemapped with the camera's `<Tonemap>`, else the radiance
-//!   values clamped to `[0, 255]` and truncated (no gamma);
+//!   values clamped to `[0, 255]` and truncated (no gamma); `name.ppm` (binary
+//!   P6, what the 2019 hw0 and 2024 hw1 scenes ask for) and `name.jpg` the same
+//!   pixels;
 //! - `name.exr` / `name.hdr`: the linear radiance, no clamping or gamma, plus the
 //!   tonemapped `name.png` beside it (with [`DEFAULT_TONEMAP`] when the camera
 //!   has no `<Tonemap>`).
@@ -31,7 +33,7 @@ pub const DEFAULT_TONEMAP: Tonemap = Tonemap {
 /// Errors while writing output images.
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
-    #[error("{}: unsupported output format (use .png, .exr or .hdr)", .0.display())]
+    #[error("{}: unsupported output format (use .png, .ppm, .jpg, .exr or .hdr)", .0.display())]
     UnsupportedFormat(PathBuf),
     #[error("{}: {source}", path.display())]
     Io { path: PathBuf, source: io::Error },
@@ -45,6 +47,9 @@ pub enum OutputError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum OutputFormat {
     Png,
+    /// Binary PPM (P6), 8 bits per channel.
+    Ppm,
+    Jpeg,
     Exr,
     Hdr,
 }
@@ -58,6 +63,8 @@ impl OutputFormat {
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("png") => Ok(OutputFormat::Png),
+            Some("ppm") => Ok(OutputFormat::Ppm),
+            Some("jpg" | "jpeg") => Ok(OutputFormat::Jpeg),
             Some("exr") => Ok(OutputFormat::Exr),
             Some("hdr") => Ok(OutputFormat::Hdr),
             _ => Err(OutputError::UnsupportedFormat(name.to_path_buf())),
@@ -90,6 +97,12 @@ pub fn write_image(
         OutputFormat::Png => {
             write_png(&path, width, height, &to_ldr(pixels, tonemap))?;
         }
+        OutputFormat::Ppm => {
+            write_ppm(&path, width, height, &to_ldr(pixels, tonemap))?;
+        }
+        OutputFormat::Jpeg => {
+            write_jpeg(&path, width, height, &to_ldr(pixels, tonemap))?;
+        }
         OutputFormat::Exr | OutputFormat::Hdr => {
             if format == OutputFormat::Exr {
                 write_exr(&path, width, height, pixels)?;
@@ -110,13 +123,7 @@ pub fn write_image(
 
 /// Writes 8-bit RGB (`width × height × 3` bytes, row-major) as a PNG, atomically.
 pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
-    if rgb.len() != width as usize * height as usize * 3 {
-        return Err(OutputError::Size {
-            width,
-            height,
-            got: rgb.len() / 3,
-        });
-    }
+    check_rgb_len(width, height, rgb)?;
     atomic_write(path, |file| {
         let mut w = BufWriter::new(file);
         let encoder = image::codecs::png::PngEncoder::new(&mut w);
@@ -130,6 +137,47 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(),
         .map_err(|e| e.to_string())?;
         w.flush().map_err(|e| e.to_string())
     })
+}
+
+/// Writes 8-bit RGB (`width × height × 3` bytes, row-major) as a binary PPM
+/// (P6, maxval 255), atomically.
+pub fn write_ppm(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    check_rgb_len(width, height, rgb)?;
+    atomic_write(path, |file| {
+        let mut w = BufWriter::new(file);
+        write!(w, "P6\n{width} {height}\n255\n").map_err(|e| e.to_string())?;
+        w.write_all(rgb).map_err(|e| e.to_string())?;
+        w.flush().map_err(|e| e.to_string())
+    })
+}
+
+/// Writes 8-bit RGB as a JPEG (quality 95), atomically.
+pub fn write_jpeg(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    check_rgb_len(width, height, rgb)?;
+    atomic_write(path, |file| {
+        let mut w = BufWriter::new(file);
+        let encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut w, 95);
+        image::ImageEncoder::write_image(
+            encoder,
+            rgb,
+            width,
+            height,
+            image::ExtendedColorType::Rgb8,
+        )
+        .map_err(|e| e.to_string())?;
+        w.flush().map_err(|e| e.to_string())
+    })
+}
+
+fn check_rgb_len(width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    if rgb.len() != width as usize * height as usize * 3 {
+        return Err(OutputError::Size {
+            width,
+            height,
+            got: rgb.len() / 3,
+        });
+    }
+    Ok(())
 }
 
 /// Writes linear RGB as a 32-bit float EXR (no clamping, no gamma), atomically.

@@ -27,6 +27,7 @@ use super::rays::{MAX_CULLED_FACES, back_of_triangle, offset_ray, past, shadow_r
 use super::surface::{Surface, surface_at};
 use super::{Integrator, RenderContext, RenderStats};
 use crate::accel::Hit;
+use crate::bsdf::Bsdf;
 use crate::camera::Camera;
 use crate::geometry::Ray;
 use crate::light::LightSample;
@@ -195,11 +196,34 @@ fn direct_light(
     rng: &mut Rng,
     mut add: impl FnMut(Ray, Vec3),
 ) {
-    sample_lights(ctx, surf, rng, |ls| {
-        if let Some((shadow, c)) = light_contribution(ctx, surf, &ls, time) {
+    let lit = LitPoint::of(0, surf);
+    sample_lights(ctx, &lit, rng, |ls| {
+        if let Some((shadow, c)) = light_contribution(ctx, &lit, &ls, time) {
             add(shadow, c);
         }
     });
+}
+
+/// What direct lighting needs of a shaded hit: about half a [`Surface`],
+/// which a batch copies for every camera ray.
+#[derive(Clone, Copy)]
+struct LitPoint {
+    /// The sample (index in the batch) the hit belongs to.
+    sample: usize,
+    p: Vec3,
+    wo: Vec3,
+    bsdf: Bsdf,
+}
+
+impl LitPoint {
+    fn of(sample: usize, surf: &Surface<'_>) -> Self {
+        LitPoint {
+            sample,
+            p: surf.si.p,
+            wo: surf.si.wo,
+            bsdf: surf.bsdf,
+        }
+    }
 }
 
 /// The light samples of [`direct_light`] (one per light, in light order, one
@@ -207,15 +231,15 @@ fn direct_light(
 /// usable one. Nothing is drawn for a surface without a smooth part.
 fn sample_lights(
     ctx: &RenderContext<'_>,
-    surf: &Surface<'_>,
+    lit: &LitPoint,
     rng: &mut Rng,
     mut add: impl FnMut(LightSample),
 ) {
-    if !surf.bsdf.has_smooth() {
+    if !lit.bsdf.has_smooth() {
         return;
     }
     for light in 0..ctx.lights.len() {
-        let Some(ls) = ctx.lights.sample_li(light, surf.si.p, rng.next_2d()) else {
+        let Some(ls) = ctx.lights.sample_li(light, lit.p, rng.next_2d()) else {
             continue;
         };
         if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
@@ -226,21 +250,21 @@ fn sample_lights(
 }
 
 /// The shadow ray and the radiance it brings if unoccluded, for light sample
-/// `ls` at `surf`; `None` where the BSDF is zero.
+/// `ls` at `lit`; `None` where the BSDF is zero.
 fn light_contribution(
     ctx: &RenderContext<'_>,
-    surf: &Surface<'_>,
+    lit: &LitPoint,
     ls: &LightSample,
     time: f32,
 ) -> Option<(Ray, Vec3)> {
-    let si = &surf.si;
-    let f = surf.bsdf.eval(si.wo, ls.wi);
+    let f = lit.bsdf.eval(lit.wo, ls.wi);
     if f == Vec3::ZERO {
         return None;
     }
     let eps = ctx.scene.shadow_ray_epsilon;
+    // The BSDF's geometric normal is the hit's, facing the incoming ray.
     Some((
-        shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time),
+        shadow_ray(lit.p, lit.bsdf.ng, ls.wi, ls.distance, eps, time),
         f * ls.li / ls.pdf,
     ))
 }
@@ -291,7 +315,8 @@ impl Integrator for Whitted {
         // Stage by stage over the batch (shade all hits, sample all lights,
         // evaluate all BSDFs): each loop body is short enough for the CPU to
         // overlap the square-root and division chains of neighbouring samples.
-        let mut surfaces = Vec::with_capacity(n);
+        let mut lit = Vec::with_capacity(n);
+        let mut pending = Vec::new();
         for i in 0..n {
             let Some(hit) = hits[i] else {
                 out[i] = self.miss(ctx, &rays[i], 0);
@@ -313,18 +338,26 @@ impl Integrator for Whitted {
                 continue;
             }
             out[i] = local_light(ctx, &surf);
-            surfaces.push((i, hit, surf));
+            if surf.bsdf.has_smooth() {
+                lit.push(LitPoint::of(i, &surf));
+            }
+            if self.has_work_to_finish(ctx, &surf, 0) {
+                pending.push((i, hit, surf));
+            }
         }
-        let mut light_samples = Vec::with_capacity(surfaces.len());
-        for (k, (i, _, surf)) in surfaces.iter().enumerate() {
-            sample_lights(ctx, surf, &mut rngs[*i], |ls| light_samples.push((k, ls)));
+        let mut light_samples = Vec::with_capacity(lit.len());
+        for (k, point) in lit.iter().enumerate() {
+            sample_lights(ctx, point, &mut rngs[point.sample], |ls| {
+                light_samples.push((k, ls))
+            });
         }
         let (mut shadow_rays, mut queued) = (Vec::with_capacity(n), Vec::with_capacity(n));
         for (k, ls) in &light_samples {
-            let (i, _, surf) = &surfaces[*k];
-            if let Some((shadow, c)) = light_contribution(ctx, surf, ls, rays[*i].time) {
+            let point = &lit[*k];
+            let i = point.sample;
+            if let Some((shadow, c)) = light_contribution(ctx, point, ls, rays[i].time) {
                 shadow_rays.push(shadow);
-                queued.push((*i, c));
+                queued.push((i, c));
             }
         }
         let mut blocked = vec![false; shadow_rays.len()];
@@ -335,11 +368,9 @@ impl Integrator for Whitted {
                 out[i] += c;
             }
         }
-        for (i, hit, surf) in &surfaces {
-            if self.has_work_to_finish(ctx, surf, 0) {
-                let i = *i;
-                out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
-            }
+        for (i, hit, surf) in &pending {
+            let i = *i;
+            out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
         }
     }
 }
