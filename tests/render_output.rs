@@ -46,12 +46,18 @@ fn png_without_tonemap_is_clamped_values() {
 fn ppm_and_jpeg_hold_the_png_pixels() {
     let dir = scratch("ppm");
     let px = gradient(4, 3);
-    for name in ["out.png", "out.ppm", "out.jpg"] {
+    for name in ["out.png", "out.jpg"] {
         assert_eq!(
             write_image(&dir, name, 4, 3, &px, None).unwrap(),
             vec![dir.join(name)]
         );
     }
+    fs::remove_file(dir.join("out.png")).unwrap();
+    // A .ppm comes with the PNG beside it.
+    assert_eq!(
+        write_image(&dir, "out.ppm", 4, 3, &px, None).unwrap(),
+        vec![dir.join("out.ppm"), dir.join("out.png")]
+    );
     assert_eq!(entries(&dir), vec!["out.jpg", "out.png", "out.ppm"]);
     // P6 header, then the PNG's bytes exactly.
     let ppm = fs::read(dir.join("out.ppm")).unwrap();

@@ -7,9 +7,10 @@
 //!
 //! What an `ImageName` produces (course 2019 hw5, 2022 hw5):
 //! - `name.png`: tonemapped with the camera's `<Tonemap>`, else the radiance
-//!   values clamped to `[0, 255]` and truncated (no gamma); `name.ppm` (binary
-//!   P6, what the 2019 hw0 and 2024 hw1 scenes ask for) and `name.jpg` the same
-//!   pixels;
+//!   values clamped to `[0, 255]` and truncated (no gamma); `name.jpg` the same
+//!   pixels; `name.ppm` (binary P6, what the 2019 hw0 and 2024 hw1 scenes
+//!   name) the same pixels plus `name.png` beside it (the 2024 text asks for
+//!   PNG output while its example names a .ppm);
 //! - `name.exr` / `name.hdr`: the linear radiance, no clamping or gamma, plus the
 //!   tonemapped `name.png` beside it (with [`DEFAULT_TONEMAP`] when the camera
 //!   has no `<Tonemap>`).
@@ -98,7 +99,15 @@ pub fn write_image(
             write_png(&path, width, height, &to_ldr(pixels, tonemap))?;
         }
         OutputFormat::Ppm => {
-            write_ppm(&path, width, height, &to_ldr(pixels, tonemap))?;
+            // The 2024 text asks for PNG files while its example names a .ppm:
+            // write both, the same pixels.
+            let ldr = to_ldr(pixels, tonemap);
+            write_ppm(&path, width, height, &ldr)?;
+            written.push(path.clone());
+            let png = path.with_extension("png");
+            write_png(&png, width, height, &ldr)?;
+            written.push(png);
+            return Ok(written);
         }
         OutputFormat::Jpeg => {
             write_jpeg(&path, width, height, &to_ldr(pixels, tonemap))?;
