@@ -82,6 +82,28 @@ fn shape_geometry(device: &Device, shape: &Shape) -> Result<Option<Geometry>, Ac
 }
 
 impl EmbreeAccel {
+    /// Traces coherent `rays` as closest-hit packets of [`PACKET`] and hands
+    /// each ray's raw hit to `answer` with its slot in `out`.
+    fn in_packets<T>(
+        &self,
+        rays: &[Ray],
+        out: &mut [T],
+        mut answer: impl FnMut(&mut T, Option<RawHit>),
+    ) {
+        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
+        let mut raw = [None; PACKET];
+        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
+            let n = rays.len().min(out.len());
+            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
+                *q = Self::query(ray);
+            }
+            self.scene.intersect16(&queries[..n], &mut raw[..n], true);
+            for (slot, &h) in out[..n].iter_mut().zip(&raw[..n]) {
+                answer(slot, h);
+            }
+        }
+    }
+
     /// Builds on a new device with Embree's default configuration, in robust
     /// (watertight) mode. Instance `i` is reported as `Hit::object == i`.
     pub fn new(shapes: &[Shape], instances: &[Instance]) -> Result<Self, AccelError> {
@@ -270,19 +292,7 @@ impl Accel for EmbreeAccel {
             }
             return;
         }
-        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
-        let mut raw = [None; PACKET];
-        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
-            let n = rays.len().min(out.len());
-            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
-                *q = Self::query(ray);
-            }
-            self.scene
-                .intersect16(&queries[..n], &mut raw[..n], coherent);
-            for (slot, h) in out[..n].iter_mut().zip(&raw[..n]) {
-                *slot = h.map(|h| self.to_hit(h));
-            }
-        }
+        self.in_packets(rays, out, |slot, h| *slot = h.map(|h| self.to_hit(h)));
     }
 
     /// Incoherent batches ray by ray; coherent ones as closest-hit packets
@@ -297,18 +307,7 @@ impl Accel for EmbreeAccel {
             }
             return;
         }
-        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
-        let mut raw = [None; PACKET];
-        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
-            let n = rays.len().min(out.len());
-            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
-                *q = Self::query(ray);
-            }
-            self.scene.intersect16(&queries[..n], &mut raw[..n], true);
-            for (slot, h) in out[..n].iter_mut().zip(&raw[..n]) {
-                *slot = h.is_some();
-            }
-        }
+        self.in_packets(rays, out, |slot, h| *slot = h.is_some());
     }
 
     fn name(&self) -> &'static str {
