@@ -84,6 +84,7 @@ fn shape_geometry(device: &Device, shape: &Shape) -> Result<Option<Geometry>, Ac
 impl EmbreeAccel {
     /// Traces coherent `rays` as closest-hit packets of [`PACKET`] and hands
     /// each ray's raw hit to `answer` with its slot in `out`.
+    #[inline(always)]
     fn in_packets<T>(
         &self,
         rays: &[Ray],
