@@ -4,7 +4,13 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 if ! command -v cargo >/dev/null 2>&1; then
-    echo "error: cargo not found; install a Rust toolchain (rustup, Rust 1.85 or newer) first" >&2
+    echo "error: cargo not found; install a Rust toolchain (rustup, Rust 1.89 or newer) first" >&2
+    exit 1
+fi
+# Debian's own rustc (1.63 on Debian 12, 1.85 on 13) is too old: say so before building.
+rustc_minor=$(rustc --version | sed -n 's/^rustc 1\.\([0-9]*\).*/\1/p')
+if [ -n "$rustc_minor" ] && [ "$rustc_minor" -lt 89 ]; then
+    echo "error: $(rustc --version) is too old; Ember needs Rust 1.89 or newer (rustup update)" >&2
     exit 1
 fi
 SUDO=""
