@@ -13,7 +13,7 @@ use ember::light::LightDesc;
 use ember::material::{Material, MaterialKind};
 use ember::render::{RenderOptions, render_camera, scene_lights};
 use ember::scene::{Object, Scene};
-use ember::texture::{DecalMode, ImageData, Interpolation, Texture, TextureKind};
+use ember::texture::{DecalMode, ImageData, Interpolation, Texture, TextureKind, Wrap};
 use glam::{Affine3A, Vec3};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -269,6 +269,7 @@ fn background_texture_fills_the_screen_top_left_first() {
                 hdr: false,
             }),
             interpolation: Interpolation::Nearest,
+            wrap: Wrap::Clamp,
         },
         decal: DecalMode::ReplaceBackground,
         normalizer: 255.0,

@@ -8,7 +8,7 @@ use ember::integrator::IntegratorDesc;
 use ember::light::{EnvMapping, LightDesc};
 use ember::material::MaterialKind;
 use ember::scene::{LoadOptions, load};
-use ember::texture::{DecalMode, NoiseConversion, TextureKind};
+use ember::texture::{DecalMode, NoiseConversion, TextureKind, Wrap};
 use glam::Vec3;
 use std::sync::Arc;
 
@@ -187,7 +187,7 @@ fn textures_in_both_dialects_share_decoded_images() {
         <TextureMap id="3" type="checkerboard"><Scale>2</Scale><Offset>0.5</Offset>
           <BlackColor>0 0 0</BlackColor><WhiteColor>1 1 1</WhiteColor><DecalMode>replace_kd</DecalMode></TextureMap>
         <Texture id="4" bumpmap="true" bumpmapMultiplier="2"><ImageName>t/a.png</ImageName>
-          <DecalMode>blend_kd</DecalMode><Normalizer>100</Normalizer></Texture>
+          <DecalMode>blend_kd</DecalMode><Normalizer>100</Normalizer><Appearance>clamp</Appearance></Texture>
         <Texture id="5"><ImageName>perlin</ImageName><Appearance>vein</Appearance><ScalingFactor>3</ScalingFactor></Texture>
       </Textures>
       <BackgroundTexture>t/a.png</BackgroundTexture>
@@ -231,6 +231,18 @@ fn textures_in_both_dialects_share_decoded_images() {
         (DecalMode::BlendKd, DecalMode::BumpNormal)
     );
     assert_eq!((t[3].normalizer, t[4].bump_factor), (100.0, 2.0));
+    let wraps: Vec<_> = [0, 3, 4, 6]
+        .iter()
+        .map(|&i| match &t[i].kind {
+            TextureKind::Image { wrap, .. } => *wrap,
+            _ => panic!(),
+        })
+        .collect();
+    assert_eq!(
+        wraps,
+        [Wrap::Repeat, Wrap::Clamp, Wrap::Clamp, Wrap::Clamp],
+        "2019 Appearance clamp; the background never tiles"
+    );
     assert_eq!(
         l.scene.objects[1].textures,
         vec![3, 4],

@@ -370,6 +370,7 @@ mod tests {
             TextureKind::Image {
                 image,
                 interpolation: Interpolation::Trilinear,
+                wrap: Default::default(),
             },
             DecalMode::ReplaceKd,
         );

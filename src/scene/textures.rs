@@ -29,7 +29,9 @@
 use super::images::ImageCache;
 use super::read::{Ctx, Result};
 use super::xml::Node;
-use crate::texture::{DecalMode, ImageData, Interpolation, NoiseConversion, Texture, TextureKind};
+use crate::texture::{
+    DecalMode, ImageData, Interpolation, NoiseConversion, Texture, TextureKind, Wrap,
+};
 use glam::Vec3;
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -95,6 +97,8 @@ impl TextureTable {
                 kind: TextureKind::Image {
                     image,
                     interpolation: Interpolation::Bilinear,
+                    // The screen maps onto the image; nothing tiles.
+                    wrap: Wrap::Clamp,
                 },
                 decal: DecalMode::ReplaceBackground,
                 normalizer,
@@ -190,16 +194,11 @@ fn old_form(ctx: &mut Ctx<'_>, node: &Node, cache: &mut ImageCache) -> Result<Ve
         _ => {
             let path = ctx.existing_file(name_node.text_pos, &node.label(), name)?;
             let image = cache.get(&path).map_err(|m| ctx.err_at(name_node, m))?;
-            if let Some((a, pos)) = &appearance {
-                match a.as_str() {
-                    "repeat" => {}
-                    "clamp" => ctx.warn(
-                        *pos,
-                        format!(
-                            "{}: Appearance clamp is not supported; the texture repeats",
-                            node.label()
-                        ),
-                    ),
+            let wrap = match &appearance {
+                None => Wrap::Repeat,
+                Some((a, pos)) => match a.as_str() {
+                    "repeat" => Wrap::Repeat,
+                    "clamp" => Wrap::Clamp,
                     other => {
                         return Err(ctx.err(
                             *pos,
@@ -209,12 +208,13 @@ fn old_form(ctx: &mut Ctx<'_>, node: &Node, cache: &mut ImageCache) -> Result<Ve
                             ),
                         ));
                     }
-                }
-            }
+                },
+            };
             let norm = if image.hdr { 1.0 } else { 255.0 };
             let kind = TextureKind::Image {
                 image,
                 interpolation: interpolation(ctx, node)?,
+                wrap,
             };
             (kind, norm)
         }
@@ -267,6 +267,7 @@ fn new_form(
             let kind = TextureKind::Image {
                 image,
                 interpolation: interpolation(ctx, node)?,
+                wrap: Wrap::Repeat,
             };
             (kind, norm)
         }

@@ -3,10 +3,11 @@
 //! Conventions (the course's): texture coordinate `(u, v)` maps to the continuous
 //! texel position `(x, y) = (u·W, v·H)` with `v = 0` at the top row; texel `(i, j)`
 //! sits at integer position `(i, j)`. Nearest rounds, bilinear interpolates the four
-//! texels around `(x, y)`. `u` repeats (spheres wrap around their seam), `v`
-//! repeats the edge texel. Values are the file's own (0–255 for 8-bit images).
+//! texels around `(x, y)`. `u` repeats (spheres wrap around their seam) unless
+//! the texture asks for [`Wrap::Clamp`]; `v` always repeats the edge texel.
+//! Values are the file's own (0–255 for 8-bit images).
 
-use super::ImageData;
+use super::{ImageData, Wrap};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 use std::sync::{Arc, OnceLock, RwLock};
@@ -17,6 +18,8 @@ pub struct Level<'a> {
     pub width: u32,
     pub height: u32,
     pub texels: &'a [Vec3],
+    /// How `u` outside the image is read (`v` always clamps).
+    pub wrap: Wrap,
 }
 
 impl<'a> Level<'a> {
@@ -27,14 +30,24 @@ impl<'a> Level<'a> {
             width: image.width,
             height: image.height,
             texels: &image.texels,
+            wrap: Wrap::Repeat,
         })
     }
 
-    /// Texel `(i, j)` with `i` wrapped and `j` clamped to the image.
+    /// This level read with `wrap` in `u`.
+    pub fn with_wrap(self, wrap: Wrap) -> Self {
+        Level { wrap, ..self }
+    }
+
+    /// Texel `(i, j)` with `i` wrapped (or clamped, [`Wrap::Clamp`]) and `j`
+    /// clamped to the image.
     #[inline]
     pub fn texel(&self, i: i64, j: i64) -> Vec3 {
         let (w, h) = (self.width as i64, self.height as i64);
-        let i = i.rem_euclid(w);
+        let i = match self.wrap {
+            Wrap::Repeat => i.rem_euclid(w),
+            Wrap::Clamp => i.clamp(0, w - 1),
+        };
         let j = j.clamp(0, h - 1);
         self.texels[(j * w + i) as usize]
     }
@@ -62,9 +75,14 @@ impl<'a> Level<'a> {
     fn position(&self, uv: Vec2) -> (f64, f64) {
         let u = if uv.x.is_finite() { uv.x as f64 } else { 0.0 };
         let v = if uv.y.is_finite() { uv.y as f64 } else { 0.0 };
-        // Keep u in one period so the integer conversion never saturates.
+        // Keep u in one period (or the image) so the integer conversion never
+        // saturates.
+        let u = match self.wrap {
+            Wrap::Repeat => u.rem_euclid(1.0),
+            Wrap::Clamp => u.clamp(0.0, 1.0),
+        };
         (
-            u.rem_euclid(1.0) * self.width as f64,
+            u * self.width as f64,
             v.clamp(-1.0, 2.0) * self.height as f64,
         )
     }
@@ -125,14 +143,15 @@ impl MipChain {
             width: *w,
             height: *h,
             texels: t,
+            wrap: Wrap::Repeat,
         })
     }
 
     /// Trilinear lookup: bilinear in the two levels around
     /// `log2(footprint · max(W, H))`, blended linearly. `footprint` is the width of
     /// the lookup's footprint in texture coordinates (1 = the whole image);
-    /// zero or negative means level 0.
-    pub fn trilinear(&self, uv: Vec2, footprint: f32) -> Vec3 {
+    /// zero or negative means level 0. `wrap` says how `u` outside the image is read.
+    pub fn trilinear(&self, uv: Vec2, footprint: f32, wrap: Wrap) -> Vec3 {
         let n = self.level_count();
         if n == 0 {
             return Vec3::ZERO;
@@ -145,11 +164,15 @@ impl MipChain {
         };
         let k = lod.floor() as usize;
         let t = lod - k as f32;
-        let a = self.level(k).map_or(Vec3::ZERO, |l| l.bilinear(uv));
+        let a = self
+            .level(k)
+            .map_or(Vec3::ZERO, |l| l.with_wrap(wrap).bilinear(uv));
         if t == 0.0 || k + 1 >= n {
             return a;
         }
-        let b = self.level(k + 1).map_or(Vec3::ZERO, |l| l.bilinear(uv));
+        let b = self
+            .level(k + 1)
+            .map_or(Vec3::ZERO, |l| l.with_wrap(wrap).bilinear(uv));
         a * (1.0 - t) + b * t
     }
 }

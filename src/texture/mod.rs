@@ -56,11 +56,23 @@ pub enum DecalMode {
     ReplaceBackground,
 }
 
+/// How an image texture reads `u` outside `[0, 1]` (2019 `<Appearance>`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Wrap {
+    /// The image tiles (the default; spheres wrap around their seam).
+    #[default]
+    Repeat,
+    /// The edge texels extend outwards, and bilinear filtering does not blend
+    /// across the seam.
+    Clamp,
+}
+
 #[derive(Clone, Debug)]
 pub enum TextureKind {
     Image {
         image: Arc<ImageData>,
         interpolation: Interpolation,
+        wrap: Wrap,
     },
     /// Perlin noise at `p · scale`, where `p` is the object-space hit point.
     Perlin {
@@ -129,15 +141,17 @@ impl Texture {
             TextureKind::Image {
                 image: img,
                 interpolation,
+                wrap,
             } => {
                 let Some(level) = image::Level::of(img) else {
                     return Vec3::ZERO;
                 };
+                let level = level.with_wrap(*wrap);
                 match interpolation {
                     Interpolation::Nearest => level.nearest(uv),
                     Interpolation::Bilinear => level.bilinear(uv),
                     Interpolation::Trilinear if footprint > 0.0 => {
-                        image::mip_chain(img).trilinear(uv, footprint)
+                        image::mip_chain(img).trilinear(uv, footprint, *wrap)
                     }
                     Interpolation::Trilinear => level.bilinear(uv),
                 }

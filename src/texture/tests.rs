@@ -28,6 +28,7 @@ fn image_texture(img: Arc<ImageData>, interpolation: Interpolation, decal: Decal
         kind: TextureKind::Image {
             image: img,
             interpolation,
+            wrap: Wrap::Repeat,
         },
         decal,
         normalizer: 1.0,
@@ -77,6 +78,39 @@ fn v_zero_is_the_top_row_and_u_repeats() {
 }
 
 #[test]
+fn clamped_u_extends_the_edge_columns() {
+    let img = ramp_image(4, 3);
+    let l = Level::of(&img).unwrap().with_wrap(Wrap::Clamp);
+    // Inside the image nothing changes.
+    let repeat = Level::of(&img).unwrap();
+    assert_eq!(
+        l.nearest(Vec2::new(0.3, 0.5)),
+        repeat.nearest(Vec2::new(0.3, 0.5))
+    );
+    // Outside, the edge column: no tiling.
+    assert_eq!(l.nearest(Vec2::new(1.25, 0.0)).x, 3.0);
+    assert_eq!(l.nearest(Vec2::new(-0.75, 0.0)).x, 0.0);
+    // Bilinear does not blend across the seam (repeat gives (3 + 0) / 2).
+    let edge = l.bilinear(Vec2::new(3.5 / 4.0, 0.0));
+    assert!((edge.x - 3.0).abs() < 1e-3, "{edge}");
+    let _ = l.bilinear(Vec2::new(f32::NAN, f32::INFINITY));
+    let _ = l.nearest(Vec2::new(1e30, -1e30));
+    // Through a texture and its mip chain too.
+    let chain = MipChain::build(img.clone());
+    let far = Vec2::new(5.2, 0.5);
+    assert_eq!(
+        chain.trilinear(far, 0.0, Wrap::Clamp),
+        l.bilinear(Vec2::new(1.0, 0.5))
+    );
+    let mut t = image_texture(img, Interpolation::Nearest, DecalMode::ReplaceKd);
+    assert_eq!(t.eval(Vec2::new(1.25, 0.0), Vec3::ZERO).x, 1.0); // tiles: column 1
+    if let TextureKind::Image { wrap, .. } = &mut t.kind {
+        *wrap = Wrap::Clamp;
+    }
+    assert_eq!(t.eval(Vec2::new(1.25, 0.0), Vec3::ZERO).x, 3.0);
+}
+
+#[test]
 fn mip_level_zero_is_the_image_and_levels_preserve_the_mean() {
     let img = ramp_image(8, 4);
     let chain = MipChain::build(img.clone());
@@ -93,10 +127,10 @@ fn mip_level_zero_is_the_image_and_levels_preserve_the_mean() {
     assert_eq!((top.width, top.height), (1, 1));
     // Footprint 0 reads level 0; a whole-image footprint reads the 1×1 level.
     let uv = Vec2::new(0.3, 0.6);
-    assert_eq!(chain.trilinear(uv, 0.0), l0.bilinear(uv));
-    assert!((chain.trilinear(uv, 1.0) - m0).length() < 1e-3);
+    assert_eq!(chain.trilinear(uv, 0.0, Wrap::Repeat), l0.bilinear(uv));
+    assert!((chain.trilinear(uv, 1.0, Wrap::Repeat) - m0).length() < 1e-3);
     // Between levels it blends.
-    let half = chain.trilinear(uv, 1.5 / 8.0);
+    let half = chain.trilinear(uv, 1.5 / 8.0, Wrap::Repeat);
     let a = chain.level(0).unwrap().bilinear(uv);
     let b = chain.level(1).unwrap().bilinear(uv);
     let t = (1.5f32).log2();
