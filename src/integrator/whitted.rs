@@ -211,6 +211,8 @@ struct LitPoint {
     /// The sample (index in the batch) the hit belongs to.
     sample: usize,
     p: Vec3,
+    /// Geometric normal, facing the incoming ray (the shadow ray's offset).
+    ng: Vec3,
     wo: Vec3,
     bsdf: Bsdf,
 }
@@ -220,6 +222,7 @@ impl LitPoint {
         LitPoint {
             sample,
             p: surf.si.p,
+            ng: surf.si.ng,
             wo: surf.si.wo,
             bsdf: surf.bsdf,
         }
@@ -262,9 +265,8 @@ fn light_contribution(
         return None;
     }
     let eps = ctx.scene.shadow_ray_epsilon;
-    // The BSDF's geometric normal is the hit's, facing the incoming ray.
     Some((
-        shadow_ray(lit.p, lit.bsdf.ng, ls.wi, ls.distance, eps, time),
+        shadow_ray(lit.p, lit.ng, ls.wi, ls.distance, eps, time),
         f * ls.li / ls.pdf,
     ))
 }
