@@ -120,6 +120,21 @@ fn diffuse(kd: f32, ka: f32) -> Material {
     }
 }
 
+/// Ambient light 10 and a diffuse sphere (kd 0.5, ka 0.1, radius 1) at z = −5,
+/// in front of the camera: the start of several tests.
+fn ambient_lit_sphere() -> Scene {
+    let mut s = scene();
+    s.ambient_light = Vec3::splat(10.0);
+    add_sphere(
+        &mut s,
+        Vec3::new(0.0, 0.0, -5.0),
+        1.0,
+        diffuse(0.5, 0.1),
+        None,
+    );
+    s
+}
+
 fn assert_close(got: Vec3, want: Vec3, rel: f32) {
     let tol = want.abs().max_element().max(1e-3) * rel;
     assert!(
@@ -130,15 +145,7 @@ fn assert_close(got: Vec3, want: Vec3, rel: f32) {
 
 #[test]
 fn ambient_plus_point_light_diffuse() {
-    let mut s = scene();
-    s.ambient_light = Vec3::splat(10.0);
-    add_sphere(
-        &mut s,
-        Vec3::new(0.0, 0.0, -5.0),
-        1.0,
-        diffuse(0.5, 0.1),
-        None,
-    );
+    let mut s = ambient_lit_sphere();
     s.lights.push(LightDesc::Point {
         position: Vec3::new(0.0, 3.0, 0.0),
         intensity: Vec3::splat(2500.0),
@@ -150,15 +157,7 @@ fn ambient_plus_point_light_diffuse() {
 
 #[test]
 fn occluded_light_leaves_only_ambient() {
-    let mut s = scene();
-    s.ambient_light = Vec3::splat(10.0);
-    add_sphere(
-        &mut s,
-        Vec3::new(0.0, 0.0, -5.0),
-        1.0,
-        diffuse(0.5, 0.1),
-        None,
-    );
+    let mut s = ambient_lit_sphere();
     // Halfway between the hit point and the light, off the camera ray.
     add_sphere(
         &mut s,
@@ -388,15 +387,7 @@ fn batched_samples_equal_single_samples() {
 #[test]
 fn backface_culling_hides_back_faces_from_camera_rays_only() {
     use ember::geometry::TriangleMesh;
-    let mut s = scene();
-    s.ambient_light = Vec3::splat(10.0);
-    add_sphere(
-        &mut s,
-        Vec3::new(0.0, 0.0, -5.0),
-        1.0,
-        diffuse(0.5, 0.1),
-        None,
-    );
+    let mut s = ambient_lit_sphere();
     // The quad z = −2, winding normal −z: the camera at the origin sees its back.
     s.shapes.push(Shape::Mesh(TriangleMesh {
         positions: vec![
