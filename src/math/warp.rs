@@ -53,27 +53,15 @@ pub fn cosine_hemisphere_pdf(w: Vec3) -> f32 {
     if w.z > 0.0 { w.z * INV_PI } else { 0.0 }
 }
 
-/// Uniform direction in the cone around +z with half-angle `acos(cos_max)`;
-/// pdf `1 / (2π (1 − cos_max))`.
-pub fn uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
-    let cos_t = 1.0 - u.x * (1.0 - cos_max);
-    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-    let phi = 2.0 * PI * u.y;
-    Vec3::new(sin_t * phi.cos(), sin_t * phi.sin(), cos_t)
-}
-
-/// [`uniform_cone`] given `1 − cos_max` (`one_minus_cos_max`), which callers
-/// can compute without cancellation for narrow cones; the same density.
+/// Uniform direction in the cone around +z with half-angle `acos(cos_max)`,
+/// given `1 − cos_max` (`one_minus_cos_max`), which callers can compute
+/// without cancellation for narrow cones; pdf `1 / (2π (1 − cos_max))`.
 pub fn uniform_cone_narrow(u: Vec2, one_minus_cos_max: f32) -> Vec3 {
     let a = u.x * one_minus_cos_max; // 1 − cos θ
     let cos_t = 1.0 - a;
     let sin_t = (a * (2.0 - a)).max(0.0).sqrt();
     let (sin_p, cos_p) = (2.0 * PI * u.y).sin_cos();
     Vec3::new(sin_t * cos_p, sin_t * sin_p, cos_t)
-}
-
-pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
-    1.0 / (2.0 * PI * (1.0 - cos_max))
 }
 
 /// Uniform barycentrics `(b1, b2)` on a triangle (point = (1−b1−b2)·p0 + b1·p1 + b2·p2);
@@ -98,8 +86,8 @@ mod tests {
             let c = cosine_hemisphere(u);
             assert!(c.z >= 0.0 && (c.length() - 1.0).abs() < 1e-4);
             assert!(concentric_disk(u).length() <= 1.0 + 1e-5);
-            let k = uniform_cone(u, 0.9);
-            assert!(k.z >= 0.9 - 1e-5);
+            let k = uniform_cone_narrow(u, 0.1);
+            assert!(k.z >= 0.9 - 1e-5 && (k.length() - 1.0).abs() < 1e-4);
             let b = uniform_triangle(u);
             assert!(b.x >= 0.0 && b.y >= 0.0 && b.x + b.y <= 1.0 + 1e-6);
         }
