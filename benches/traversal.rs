@@ -5,8 +5,8 @@
 //! a summary prints Mrays/s per backend and the BVH/Embree time ratio.
 
 use criterion::{Criterion, Throughput};
-use ember::accel::bench::{BenchRays, throughput};
 use ember::accel::{Accel, Backend, build};
+use ember::diagnostics::bench::{BenchRays, throughput};
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::Duration;

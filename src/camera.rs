@@ -67,7 +67,7 @@ pub struct CameraDesc {
     /// `<Tonemap>`: how the PNG is made from the linear image.
     pub tonemap: Option<crate::film::Tonemap>,
     /// `<Renderer>`: classic ray tracing or path tracing.
-    pub integrator: crate::integrator::IntegratorDesc,
+    pub integrator: IntegratorDesc,
 }
 
 /// Where one camera sample goes: all components in `[0, 1)`.
@@ -250,6 +250,24 @@ pub fn stratified_samples(n: u32, rng: &mut Rng, out: &mut Vec<Vec2>) {
     for _ in k * k..n {
         out.push(rng.next_2d());
     }
+}
+
+/// How a camera is rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum IntegratorDesc {
+    /// No `<Renderer>`: recursive ray tracing with shadows, mirrors, dielectrics.
+    #[default]
+    Classic,
+    PathTracing(PathTracingParams),
+}
+
+/// `RendererParams` of a path-tracing camera (or 2018's `IntegratorParams`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct PathTracingParams {
+    /// `ImportanceSampling`: cosine-weighted (and BRDF) sampling instead of uniform.
+    pub importance_sampling: bool,
+    pub next_event_estimation: bool,
+    pub russian_roulette: bool,
 }
 
 #[cfg(test)]

@@ -1,5 +1,5 @@
 use super::*;
-use crate::integrator::IntegratorDesc;
+use crate::camera::IntegratorDesc;
 
 /// Eye at the origin looking down −z, near plane [−1, 1]² at distance 1, 4×2 pixels.
 fn desc() -> CameraDesc {

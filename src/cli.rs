@@ -8,6 +8,7 @@ use crate::accel::{self, Accel, Backend, Traversal};
 use crate::bsdf::SamplingStrategy;
 use crate::camera::{Camera, CameraDesc};
 use crate::compare;
+use crate::diagnostics;
 use crate::integrator::debug::{Debug, DebugMode};
 use crate::integrator::path::{PathOverrides, PathTracer, Roulette};
 use crate::integrator::whitted::Whitted;
@@ -262,7 +263,7 @@ fn crosscheck(path: &Path, rays: usize, seed: u64) -> anyhow::Result<i32> {
         None
     };
     let refs: Vec<&dyn Accel> = backends.iter().map(|b| b.as_ref()).collect();
-    let report = accel::crosscheck::crosscheck(scene, &refs, brute.as_deref(), rays, seed);
+    let report = diagnostics::crosscheck::crosscheck(scene, &refs, brute.as_deref(), rays, seed);
     for agreement in &report.per_backend {
         eprintln!("{agreement}");
     }
@@ -291,12 +292,12 @@ fn bench(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?;
-    let ray_set = accel::bench::BenchRays::new(scene, rays, seed);
+    let ray_set = diagnostics::bench::BenchRays::new(scene, rays, seed);
     for b in backends {
         let start = std::time::Instant::now();
         let accel = build_accel(scene, Some(b), traversal)?;
         eprintln!("built {b} in {:.3} s", start.elapsed().as_secs_f64());
-        let report = pool.install(|| accel::bench::bench_rays(accel.as_ref(), &ray_set));
+        let report = pool.install(|| diagnostics::bench::bench_rays(accel.as_ref(), &ray_set));
         println!("{report}");
     }
     Ok(0)

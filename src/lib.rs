@@ -1,8 +1,19 @@
 //! Ember: a physically based CPU renderer for the CENG795 scene format.
 //!
-//! Layers, with dependencies pointing one way:
-//! `math ← geometry ← {accel, texture, bsdf} ← {material, light} ← scene ←
-//! integrator ← render ← cli`.
+//! Layers, with dependencies pointing one way (a module may use the modules of
+//! lower layers only; `tests/layers.rs` checks every `crate::` path):
+//!
+//! | layer | modules |
+//! |---|---|
+//! | 0 | `math` |
+//! | 1 | `geometry` (rays, shapes, instances, the backends' `Hit`, interactions), `film`, `compare` |
+//! | 2 | `accel`, `texture`, `bsdf` |
+//! | 3 | `material`, `light`, `camera` (camera descriptions, how each is rendered) |
+//! | 4 | `scene` (the XML loader: builds the plain description the renderer sees) |
+//! | 5 | `integrator` |
+//! | 6 | `render` |
+//! | 7 | `diagnostics` (bench, crosscheck, their ray sets) |
+//! | 8 | `cli` |
 
 // `unsafe` lives only in the Embree wrapper (`accel::embree`), which opts back in.
 #![deny(unsafe_code)]
@@ -13,6 +24,7 @@ pub mod bsdf;
 pub mod camera;
 pub mod cli;
 pub mod compare;
+pub mod diagnostics;
 pub mod film;
 pub mod geometry;
 pub mod integrator;

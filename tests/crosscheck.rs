@@ -3,9 +3,9 @@
 
 use ember::accel::brute::BruteForce;
 use ember::accel::bvh::Bvh;
-use ember::accel::crosscheck::{CrosscheckReport, crosscheck};
 use ember::accel::{Accel, Backend, build};
 use ember::camera::CameraDesc;
+use ember::diagnostics::crosscheck::{CrosscheckReport, crosscheck};
 use ember::geometry::{Instance, Ray, Shape, Sphere, TriangleMesh};
 use ember::math::Rng;
 use ember::scene::{Object, Scene};
@@ -441,7 +441,7 @@ fn empty_and_degenerate_only_scenes() {
     ];
     for s in &cases {
         let (brute, others) = backends(s);
-        let rays = ember::accel::raygen::random_rays(
+        let rays = ember::diagnostics::raygen::random_rays(
             -Vec3::ONE,
             Vec3::ONE * 2.0,
             2000,

@@ -7,6 +7,7 @@
 //! independently of the BVH's Möller–Trumbore kernel so that the cross-check
 //! compares two implementations, not one.
 
+use super::validate::{check_instance, check_shape};
 use super::{Accel, AccelError, Hit};
 use crate::geometry::{Instance, Ray, Shape, Sphere};
 use glam::{Affine3A, Vec3};
@@ -38,7 +39,7 @@ pub struct BruteForce {
 }
 
 impl BruteForce {
-    /// Checks the input with [`check_shape`] and [`check_instance`] and stores
+    /// Checks the input with [`check_shape`](super::validate::check_shape) and [`check_instance`](super::validate::check_instance) and stores
     /// it. Degenerate (zero-area) triangles are accepted and never hit.
     pub fn new(shapes: &[Shape], instances: &[Instance]) -> Result<Self, AccelError> {
         let protos = shapes
@@ -135,75 +136,6 @@ fn proto(index: usize, shape: &Shape) -> Result<Proto, AccelError> {
         }
         Shape::Sphere(s) => Ok(Proto::Sphere(*s)),
     }
-}
-
-fn invalid(msg: String) -> AccelError {
-    AccelError::InvalidGeometry(msg)
-}
-
-/// The input rules every backend enforces (the same as Embree's): finite
-/// vertices, indices below the vertex count, spheres with a finite centre and
-/// a finite, strictly positive radius.
-pub(crate) fn check_shape(index: usize, shape: &Shape) -> Result<(), AccelError> {
-    match shape {
-        Shape::Mesh(m) => {
-            let n = m.positions.len();
-            if n > u32::MAX as usize || m.indices.len() > u32::MAX as usize {
-                return Err(invalid(format!("shape {index}: mesh too large")));
-            }
-            if let Some(v) = m.positions.iter().position(|p| !p.is_finite()) {
-                return Err(invalid(format!("shape {index}: vertex {v} is not finite")));
-            }
-            if let Some(t) = m
-                .indices
-                .iter()
-                .position(|t| t.iter().any(|&i| i as usize >= n))
-            {
-                return Err(invalid(format!(
-                    "shape {index}: triangle {t} has an index ≥ vertex count {n}"
-                )));
-            }
-            Ok(())
-        }
-        Shape::Sphere(s) => {
-            let radius_ok = s.radius.is_finite() && s.radius > 0.0; // false for NaN
-            if !s.center.is_finite() || !radius_ok {
-                return Err(invalid(format!(
-                    "shape {index}: sphere needs a finite centre and a finite positive radius"
-                )));
-            }
-            Ok(())
-        }
-    }
-}
-
-/// Instance rules shared by every backend: the shape exists, and the
-/// transform at shutter times 0 and 1 is finite and invertible with a finite
-/// inverse (a singular transform squashes the shape flat: an input error).
-pub(crate) fn check_instance(
-    index: usize,
-    inst: &Instance,
-    shape_count: usize,
-) -> Result<(), AccelError> {
-    if inst.shape as usize >= shape_count {
-        return Err(invalid(format!(
-            "instance {index} refers to shape {} of {shape_count}",
-            inst.shape
-        )));
-    }
-    let usable = |m: Affine3A| {
-        let det = m.matrix3.determinant();
-        m.is_finite() && det.is_finite() && det != 0.0 && m.inverse().is_finite()
-    };
-    if !inst.motion.is_finite()
-        || !usable(inst.transform_at(0.0))
-        || !usable(inst.transform_at(1.0))
-    {
-        return Err(invalid(format!(
-            "instance {index}: transform is not finite and invertible"
-        )));
-    }
-    Ok(())
 }
 
 fn placement(inst: &Instance) -> Placement {

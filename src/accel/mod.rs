@@ -2,33 +2,16 @@
 //! pure-Rust BVH and the brute-force reference all return the same [`Hit`], so
 //! shading code is shared and the backends can be compared exactly.
 
-pub mod bench;
 pub mod brute;
 pub mod bvh;
-pub mod crosscheck;
 #[cfg(feature = "embree")]
 #[allow(unsafe_code)] // the one place with FFI; every block documents its soundness
 pub mod embree;
-pub mod raygen;
+pub mod validate;
 
+pub use crate::geometry::Hit;
 use crate::geometry::{Instance, Ray, Shape};
 use std::fmt;
-
-/// The smallest useful hit record.
-///
-/// Barycentrics follow Embree: the hit point on triangle `(p0, p1, p2)` is
-/// `(1 − u − v)·p0 + u·p1 + v·p2`. For spheres `u = v = 0` (shading recomputes
-/// everything from the hit point). `object` indexes the instance list the
-/// accelerator was built from (one instance per scene object), `prim` the
-/// triangle within that object's shape (0 for a sphere).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hit {
-    pub t: f32,
-    pub u: f32,
-    pub v: f32,
-    pub object: u32,
-    pub prim: u32,
-}
 
 /// A built, immutable acceleration structure, queried from many threads.
 pub trait Accel: Send + Sync {

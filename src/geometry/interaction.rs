@@ -1,4 +1,4 @@
-//! From a [`Hit`](crate::accel::Hit) to everything shading needs.
+//! From a [`Hit`] to everything shading needs.
 //!
 //! [`interaction`] recomputes the hit point from the surface itself (barycentric
 //! interpolation of the triangle corners, or projection onto the sphere) instead of
@@ -9,8 +9,8 @@
 // `!(x > 0.0)` is deliberate throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::Hit;
 use super::{Instance, Ray, Shape, Sphere, TriangleMesh};
-use crate::accel::Hit;
 use crate::math::{PI, fast};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 

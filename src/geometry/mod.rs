@@ -1,8 +1,10 @@
 //! Geometry as the accelerators and the shading code see it: rays, shapes in
 //! object space, and instances that place a shape in the world.
 
+pub mod hit;
 pub mod interaction;
 
+pub use hit::Hit;
 pub use interaction::SurfaceInteraction;
 
 use glam::{Affine3A, Vec2, Vec3};

@@ -24,8 +24,8 @@
 use super::read::{Ctx, Result};
 use super::xml::{Node, tokens};
 use crate::camera::CameraDesc;
+use crate::camera::{IntegratorDesc, PathTracingParams};
 use crate::film::{Gamma, Tonemap};
-use crate::integrator::{IntegratorDesc, PathTracingParams};
 use glam::Vec3;
 
 /// Largest accepted image side, in pixels.

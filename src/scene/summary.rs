@@ -1,8 +1,8 @@
 //! A one-screen description of a loaded scene, for `ember check`.
 
 use super::LoadedScene;
+use crate::camera::IntegratorDesc;
 use crate::geometry::Shape;
-use crate::integrator::IntegratorDesc;
 use crate::light::LightDesc;
 use std::collections::BTreeMap;
 use std::fmt::Write;

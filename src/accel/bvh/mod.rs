@@ -15,14 +15,15 @@
 //!
 //! Guarantees: the same [`Hit`] convention as the other backends; `occluded`
 //! stops at the first hit and agrees with `intersect(..).is_some()`; the same
-//! input checks as Embree (see [`super::brute::check_shape`]); empty scenes and
+//! input checks as Embree (see [`super::validate::check_shape`]); empty scenes and
 //! zero-area triangles are accepted, the latter never hit.
 
 mod build;
 mod mesh;
 mod node;
 
-use super::brute::{check_instance, check_shape, intersect_sphere};
+use super::brute::intersect_sphere;
+use super::validate::{check_instance, check_shape};
 use super::{Accel, AccelError, Hit};
 use crate::geometry::{Instance, Ray, Shape, Sphere};
 use build::{BuildParams, BuildPrim};
@@ -96,8 +97,8 @@ pub struct Bvh {
 
 impl Bvh {
     /// Builds the bottom levels (in parallel) and the top level. Errors on
-    /// the input [`super::brute::check_shape`] and
-    /// [`super::brute::check_instance`] reject.
+    /// the input [`super::validate::check_shape`] and
+    /// [`super::validate::check_instance`] reject.
     pub fn new(shapes: &[Shape], instances: &[Instance]) -> Result<Self, AccelError> {
         for (i, s) in shapes.iter().enumerate() {
             check_shape(i, s)?;

@@ -7,7 +7,7 @@
 //! allocated by [`BUFFER_PADDING`] bytes so that the last vertex can be read
 //! with a 16-byte SSE load, as Embree requires.
 //!
-//! Inputs are assumed validated by the caller (`validate.rs`): finite data,
+//! Inputs are assumed validated by the caller (`accel::validate`): finite data,
 //! indices in range. Embree would reject some bad input itself, but NaNs or
 //! out-of-range indices would only surface as wrong hits or reads past the end
 //! of a buffer.

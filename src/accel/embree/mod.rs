@@ -32,7 +32,6 @@ mod query;
 mod scene;
 #[cfg(test)]
 mod tests;
-mod validate;
 
 pub use device::Device;
 pub use geometry::{BUFFER_PADDING, Geometry};
@@ -125,11 +124,11 @@ impl EmbreeAccel {
         Self::build(&device, shapes, instances, robust)
     }
 
-    /// Builds on `device`. All input is validated first: any non-finite
-    /// coordinate, out-of-range index, non-positive radius, missing shape or
-    /// non-finite transform or motion is an [`AccelError::InvalidGeometry`]
-    /// and nothing is handed to Embree. An instance with a singular transform
-    /// is accepted and never hit (the rule the BVH and brute force share). Errors Embree reports while building come
+    /// Builds on `device`. All input is validated first, by the rules every
+    /// backend shares ([`crate::accel::validate`]): any non-finite
+    /// coordinate, out-of-range index, non-positive radius, missing shape, or
+    /// non-finite or singular transform or motion is an
+    /// [`AccelError::InvalidGeometry`] and nothing is handed to Embree. Errors Embree reports while building come
     /// back as [`AccelError::Embree`]. Errors are collected per device, so two
     /// builds running at the same time on one device may see each other's.
     pub fn with_device(
@@ -149,11 +148,10 @@ impl EmbreeAccel {
         robust: bool,
     ) -> Result<Self, AccelError> {
         for (i, shape) in shapes.iter().enumerate() {
-            validate::check_shape(i, shape)?;
+            crate::accel::validate::check_shape(i, shape)?;
         }
-        let mut visible = Vec::with_capacity(instances.len());
         for (i, instance) in instances.iter().enumerate() {
-            visible.push(validate::check_instance(i, instance, shapes.len())?);
+            crate::accel::validate::check_instance(i, instance, shapes.len())?;
         }
         // Drop errors left over from other users of a shared device.
         device.take_errors();
@@ -161,9 +159,6 @@ impl EmbreeAccel {
         let mut top = SceneBuilder::new(device, robust).map_err(embree_err)?;
         let mut prototypes: HashMap<u32, Option<Arc<Scene>>> = HashMap::new();
         for (i, instance) in instances.iter().enumerate() {
-            if !visible[i] {
-                continue; // singular transform: no area, never hit
-            }
             let id = i as u32; // < u32::MAX, checked by check_instance
             let shape = &shapes[instance.shape as usize];
             if instance.is_identity() {

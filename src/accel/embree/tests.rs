@@ -358,7 +358,7 @@ fn invalid_input_is_an_error_not_ub() {
 
 #[test]
 fn singular_instances_are_rejected() {
-    // The rule every backend shares (brute::check_instance): a transform that
+    // The rule every backend shares (accel::validate::check_instance): a transform that
     // flattens its shape is an input error, caught before Embree would invert it.
     let shapes = [sphere(Vec3::ZERO, 1.0), Shape::Mesh(quad())];
     let flat = Affine3A::from_scale(Vec3::new(1.0, 1.0, 0.0));

@@ -2,8 +2,7 @@
 //! angle on the claimed primitive, and whether the claimed primitive and
 //! barycentrics really describe a point on the ray.
 
-use crate::accel::Hit;
-use crate::geometry::{Ray, Shape};
+use crate::geometry::{Hit, Ray, Shape};
 use crate::scene::Scene;
 use glam::{Vec3, Vec3A};
 

@@ -1,10 +1,13 @@
-//! Input checks run before anything reaches Embree. Embree itself tolerates
-//! little: a NaN vertex silently corrupts its BVH and an out-of-range index is
-//! a read past the end of a buffer. Every failure names the offending shape or
-//! instance.
+//! The input rules every backend enforces, in one place: the BVH and brute
+//! force apply them so that they accept exactly what Embree accepts, and the
+//! Embree wrapper applies them before anything crosses into Embree, which
+//! tolerates little (a NaN vertex silently corrupts its BVH, an out-of-range
+//! index is a read past the end of a buffer). Every failure names the
+//! offending shape or instance.
 
 use crate::accel::AccelError;
 use crate::geometry::{Instance, Shape};
+use glam::Affine3A;
 
 fn invalid(msg: String) -> AccelError {
     AccelError::InvalidGeometry(msg)
@@ -53,25 +56,33 @@ pub fn check_shape(index: usize, shape: &Shape) -> Result<(), AccelError> {
     }
 }
 
-/// Checks instance `index` with the rule every backend shares
-/// (`brute::check_instance`): its shape exists and its transform at both shutter
-/// times is finite and invertible (a singular transform is an input error and must
-/// not reach Embree, which would invert it). Returns whether the instance is visible
-/// (always, once valid).
-pub fn check_instance(
-    index: usize,
-    instance: &Instance,
-    shape_count: usize,
-) -> Result<bool, AccelError> {
+/// Checks instance `index`: an id every backend can address, a shape that
+/// exists, and a transform at shutter times 0 and 1 that is finite and
+/// invertible with a finite inverse (a singular transform squashes the shape
+/// flat: an input error, and Embree would invert it).
+pub fn check_instance(index: usize, inst: &Instance, shape_count: usize) -> Result<(), AccelError> {
     if index >= u32::MAX as usize {
-        return Err(invalid("more instances than Embree geometry ids".into()));
+        return Err(invalid(
+            "more instances than geometry ids (2^32 - 1)".into(),
+        ));
     }
-    if instance.shape as usize >= shape_count {
+    if inst.shape as usize >= shape_count {
         return Err(invalid(format!(
             "instance {index}: shape {} does not exist ({shape_count} shapes)",
-            instance.shape
+            inst.shape
         )));
     }
-    crate::accel::brute::check_instance(index, instance, shape_count)?;
-    Ok(true)
+    let usable = |m: Affine3A| {
+        let det = m.matrix3.determinant();
+        m.is_finite() && det.is_finite() && det != 0.0 && m.inverse().is_finite()
+    };
+    if !inst.motion.is_finite()
+        || !usable(inst.transform_at(0.0))
+        || !usable(inst.transform_at(1.0))
+    {
+        return Err(invalid(format!(
+            "instance {index}: transform is not finite and invertible"
+        )));
+    }
+    Ok(())
 }

@@ -36,7 +36,8 @@
 mod geometry;
 
 use super::raygen::{self, Pinhole};
-use super::{Accel, Hit};
+use crate::accel::Accel;
+use crate::geometry::Hit;
 use crate::geometry::Ray;
 use crate::math::Rng;
 use crate::scene::Scene;

@@ -4,8 +4,8 @@
 //! queries on the incoherent rays. Rays are generated before the clock starts;
 //! each measurement is the best of a few runs, after one warm-up run.
 
-use super::Accel;
 use super::raygen::{self, Pinhole};
+use crate::accel::{Accel, Hit};
 use crate::geometry::Ray;
 use crate::math::Rng;
 use crate::scene::Scene;
@@ -123,7 +123,7 @@ pub const BATCH: usize = 16;
 /// fraction of hits.
 pub fn batch_throughput(
     rays: &[Ray],
-    query: impl Fn(&[Ray], &mut [Option<super::Hit>]) + Sync,
+    query: impl Fn(&[Ray], &mut [Option<Hit>]) + Sync,
 ) -> (f64, f64) {
     timed(rays, |c| {
         let mut out = [None; BATCH];
