@@ -7,9 +7,8 @@
 
 use criterion::{Criterion, Throughput};
 use ember::accel::{Backend, Traversal, build_with};
-use ember::integrator::path::{PathOverrides, PathTracer};
-use ember::integrator::whitted::Whitted;
-use ember::integrator::{Integrator, IntegratorDesc, RenderContext};
+use ember::integrator::path::PathOverrides;
+use ember::integrator::{self, IntegratorChoice, RenderContext};
 use ember::render::{RenderOptions, render_camera, scene_lights};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -77,14 +76,16 @@ fn main() {
         camera.width = ((camera.width as f32 * scale) as u32).max(1);
         camera.height = ((camera.height as f32 * scale) as u32).max(1);
         let camera = scene.cameras[0].clone();
-        let integrator: Box<dyn Integrator> = match camera.integrator {
-            IntegratorDesc::PathTracing(p) => Box::new(PathTracer::new(
-                p,
-                scene.max_recursion_depth,
-                &PathOverrides::default(),
-            )),
-            IntegratorDesc::Classic => {
-                Box::new(Whitted::new(ember::camera::Camera::new(&camera).ok()))
+        let integrator = match integrator::for_camera(
+            IntegratorChoice::Scene,
+            &camera,
+            scene.max_recursion_depth,
+            &PathOverrides::default(),
+        ) {
+            Ok(i) => i,
+            Err(e) => {
+                eprintln!("skipping {name}: {e}");
+                continue;
             }
         };
         let lights = scene_lights(&scene);

@@ -6,13 +6,11 @@
 
 use crate::accel::{self, Accel, Backend, Traversal};
 use crate::bsdf::SamplingStrategy;
-use crate::camera::{Camera, CameraDesc};
+use crate::camera::CameraDesc;
 use crate::compare;
 use crate::diagnostics;
-use crate::integrator::debug::{Debug, DebugMode};
-use crate::integrator::path::{PathOverrides, PathTracer, Roulette};
-use crate::integrator::whitted::Whitted;
-use crate::integrator::{Integrator, IntegratorDesc, PathTracingParams, RenderContext};
+use crate::integrator::path::{PathOverrides, Roulette};
+use crate::integrator::{self, IntegratorChoice, RenderContext};
 use crate::render::{self, RenderOptions};
 use crate::scene::{self, LoadOptions, LoadedScene, Scene};
 use clap::{Parser, Subcommand};
@@ -127,44 +125,17 @@ pub struct RenderArgs {
     pub no_rr: bool,
     /// Path tracer: direction sampling strategy.
     #[arg(long, value_enum)]
-    pub sampling: Option<SamplingArg>,
+    pub sampling: Option<SamplingStrategy>,
     /// Path tracer: Russian-roulette rule (default: course, or unbiased when paths
     /// are never truncated, e.g. `--max-depth 4294967295`).
     #[arg(long, value_enum)]
-    pub rr_rule: Option<RouletteArg>,
+    pub rr_rule: Option<Roulette>,
     /// Render every camera with this integrator instead of the scene's choice.
     #[arg(long, value_enum)]
-    pub integrator: Option<IntegratorArg>,
+    pub integrator: Option<IntegratorChoice>,
     /// Treat scene warnings as errors.
     #[arg(long)]
     pub strict: bool,
-}
-
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum SamplingArg {
-    Uniform,
-    Cosine,
-    Brdf,
-}
-
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum RouletteArg {
-    /// The course's rule, which the official references follow (biased bright).
-    Course,
-    /// Unbiased: survive with the path throughput, divide by it.
-    Unbiased,
-}
-
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub enum IntegratorArg {
-    /// The scene's choice per camera.
-    Scene,
-    /// Classic recursive ray tracing.
-    Whitted,
-    /// Path tracing with the camera's parameters (or defaults).
-    Path,
-    /// Shading normals as colours.
-    Normals,
 }
 
 /// Runs the CLI with the process arguments; returns the exit code.
@@ -364,7 +335,12 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create output folder {}: {e}", args.out.display()))?;
     for camera in cameras {
-        let integrator = make_integrator(args, camera, scene.max_recursion_depth)?;
+        let integrator = integrator::for_camera(
+            args.integrator.unwrap_or_default(),
+            camera,
+            scene.max_recursion_depth,
+            &path_overrides(args),
+        )?;
         let image = render::render_camera(&ctx, camera, integrator.as_ref(), &options)?;
         let written = image.write(&args.out)?;
         println!("{}", image.summary());
@@ -393,36 +369,7 @@ fn path_overrides(args: &RenderArgs) -> PathOverrides {
         max_depth: args.max_depth,
         nee: flag(args.nee, args.no_nee),
         rr: flag(args.rr, args.no_rr),
-        sampling: args.sampling.map(|s| match s {
-            SamplingArg::Uniform => SamplingStrategy::Uniform,
-            SamplingArg::Cosine => SamplingStrategy::Cosine,
-            SamplingArg::Brdf => SamplingStrategy::Brdf,
-        }),
-        roulette: args.rr_rule.map(|r| match r {
-            RouletteArg::Course => Roulette::Course,
-            RouletteArg::Unbiased => Roulette::Unbiased,
-        }),
+        sampling: args.sampling,
+        roulette: args.rr_rule,
     }
-}
-
-fn make_integrator(
-    args: &RenderArgs,
-    camera: &CameraDesc,
-    scene_depth: u32,
-) -> anyhow::Result<Box<dyn Integrator>> {
-    let choice = args.integrator.unwrap_or(IntegratorArg::Scene);
-    Ok(match (choice, camera.integrator) {
-        (IntegratorArg::Normals, _) => Box::new(Debug::new(DebugMode::Normals)),
-        (IntegratorArg::Whitted, _) | (IntegratorArg::Scene, IntegratorDesc::Classic) => {
-            Box::new(Whitted::new(Some(Camera::new(camera)?)))
-        }
-        (IntegratorArg::Path, desc)
-        | (IntegratorArg::Scene, desc @ IntegratorDesc::PathTracing(_)) => {
-            let params = match desc {
-                IntegratorDesc::PathTracing(p) => p,
-                IntegratorDesc::Classic => PathTracingParams::default(),
-            };
-            Box::new(PathTracer::new(params, scene_depth, &path_overrides(args)))
-        }
-    })
 }

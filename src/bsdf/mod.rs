@@ -44,7 +44,7 @@ use crate::math::{Frame, warp};
 use glam::{Vec2, Vec3};
 
 /// How the path tracer picks continuation directions from the smooth part of a BSDF.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SamplingStrategy {
     /// Uniform over the hemisphere of the shading normal (the course's default).
     Uniform,

@@ -20,11 +20,52 @@ pub mod surface;
 pub mod whitted;
 
 use crate::accel::Accel;
+use crate::camera::{Camera, CameraDesc, CameraError};
 use crate::geometry::Ray;
 use crate::light::LightSet;
 use crate::math::Rng;
 use crate::scene::Scene;
 use glam::Vec3;
+
+/// Which integrator renders a camera: the scene's choice, or one forced on
+/// every camera (the CLI's `--integrator`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum IntegratorChoice {
+    /// The scene's choice per camera (`<Renderer>` / `<Integrator>`).
+    #[default]
+    Scene,
+    /// Classic recursive ray tracing.
+    Whitted,
+    /// Path tracing with the camera's parameters (or defaults).
+    Path,
+    /// Shading normals as colours.
+    Normals,
+}
+
+/// The one factory of integrators: the integrator `choice` asks for on
+/// `camera`, with the scene's `MaxRecursionDepth` and the path tracer's
+/// `overrides` (ignored by the other integrators).
+pub fn for_camera(
+    choice: IntegratorChoice,
+    camera: &CameraDesc,
+    scene_depth: u32,
+    overrides: &path::PathOverrides,
+) -> Result<Box<dyn Integrator>, CameraError> {
+    Ok(match (choice, camera.integrator) {
+        (IntegratorChoice::Normals, _) => Box::new(debug::Debug::new(debug::DebugMode::Normals)),
+        (IntegratorChoice::Whitted, _) | (IntegratorChoice::Scene, IntegratorDesc::Classic) => {
+            Box::new(whitted::Whitted::new(Some(Camera::new(camera)?)))
+        }
+        (IntegratorChoice::Path, desc)
+        | (IntegratorChoice::Scene, desc @ IntegratorDesc::PathTracing(_)) => {
+            let params = match desc {
+                IntegratorDesc::PathTracing(p) => p,
+                IntegratorDesc::Classic => PathTracingParams::default(),
+            };
+            Box::new(path::PathTracer::new(params, scene_depth, overrides))
+        }
+    })
+}
 
 /// What an integrator reads while rendering one camera.
 pub struct RenderContext<'a> {

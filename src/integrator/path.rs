@@ -76,12 +76,12 @@ use glam::Vec3;
 pub const MAX_BOUNCES: u32 = 1024;
 
 /// How Russian roulette terminates and compensates paths (module docs).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Roulette {
-    /// The course's rule (reproduces the official references; biased).
+    /// The course's rule, which the official references follow (biased bright).
     #[default]
     Course,
-    /// Survive with `q = max β` from `rr_depth` on, `β /= q` (unbiased).
+    /// Unbiased: survive with `q = max β` from `rr_depth` on, `β /= q`.
     Unbiased,
 }
 
