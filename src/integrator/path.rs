@@ -526,16 +526,6 @@ impl PathTracer {
     }
 }
 
-/// `l`, or zero (counted in `stats`) when it is not finite.
-fn finite_or_counted(l: Vec3, stats: &mut RenderStats) -> Vec3 {
-    if is_finite3(l) {
-        l
-    } else {
-        stats.nonfinite_samples += 1;
-        Vec3::ZERO
-    }
-}
-
 /// The course rule's survival probability for a path with `potential`: the mean
 /// of its channels, at most 1. (The 2019 text says the maximum channel; the
 /// references' brightness and pixel statistics fit the mean better, see the module
@@ -585,7 +575,9 @@ impl Integrator for PathTracer {
             stats,
             &mut l,
         );
-        finite_or_counted(l[0], stats)
+        // Non-finite values go back as they are: the render loop drops and
+        // counts them, for every integrator alike.
+        l[0]
     }
 
     fn li_batch(
@@ -603,9 +595,6 @@ impl Integrator for PathTracer {
             .zip(out[..n].chunks_mut(WAVE))
         {
             self.trace_wave(ctx, rays, rngs, stats, out);
-            for l in out.iter_mut() {
-                *l = finite_or_counted(*l, stats);
-            }
         }
     }
 }
