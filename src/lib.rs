@@ -18,6 +18,9 @@
 // `unsafe` lives only in the Embree wrapper (`accel::embree`), which opts back in.
 #![deny(unsafe_code)]
 #![forbid(unsafe_op_in_unsafe_fn)]
+// `!(x > 0.0)` is the test we mean wherever it appears: it also rejects NaN,
+// which `x <= 0.0` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod accel;
 pub mod bsdf;

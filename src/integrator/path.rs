@@ -67,7 +67,6 @@ use super::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use crate::accel::Hit;
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
-use crate::light::exceeds;
 use crate::material::MaterialKind;
 use crate::math::{Rng, is_finite3, max_component};
 use glam::Vec3;
@@ -347,7 +346,7 @@ impl PathTracer {
                 Roulette::Unbiased => 1.0,
             };
             if q < 1.0 {
-                if !exceeds(q, 0.0) || rng.next_f32() >= q {
+                if !(q > 0.0) || rng.next_f32() >= q {
                     killed = true;
                 } else {
                     if self.roulette == Roulette::Course {
@@ -509,7 +508,7 @@ impl PathTracer {
         let u = rng.next_2d();
         let (light, pmf, ls) = ctx.lights.sample_one(si.p, u_pick, u)?;
         let f = surf.bsdf.eval(si.wo, ls.wi);
-        if f == Vec3::ZERO || !exceeds(ls.pdf, 0.0) || !exceeds(pmf, 0.0) {
+        if f == Vec3::ZERO || !(ls.pdf > 0.0) || !(pmf > 0.0) {
             return None;
         }
         let eps = ctx.scene.shadow_ray_epsilon;

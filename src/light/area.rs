@@ -1,7 +1,6 @@
 //! The parallelogram area light (`AreaLight`): not a scene object, emits on both sides.
 
 use super::{ShapeSample, area_to_solid_angle};
-use crate::light::exceeds;
 use crate::math::{PI, luminance};
 use glam::{Vec2, Vec3};
 
@@ -23,7 +22,7 @@ impl AreaLight {
     pub fn new(center: Vec3, edge_u: Vec3, edge_v: Vec3, radiance: Vec3) -> Option<Self> {
         let c = edge_u.cross(edge_v);
         let area = c.length();
-        if !exceeds(area, 0.0) || !area.is_finite() || !center.is_finite() {
+        if !(area > 0.0) || !area.is_finite() || !center.is_finite() {
             return None;
         }
         Some(AreaLight {

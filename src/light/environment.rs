@@ -9,7 +9,6 @@
 //! direction `(x/r · sin πr, y/r · sin πr, cos πr)`; `dω = 4π sin(πr)/r du dv`.
 
 use super::EnvMapping;
-use crate::light::exceeds;
 use crate::math::{Distribution2D, PI, luminance};
 use crate::texture::ImageData;
 use glam::{Vec2, Vec3};
@@ -98,7 +97,7 @@ impl EnvironmentLight {
         let (uv, pdf_uv) = self.dist.sample(u);
         let w = uv_to_dir(self.mapping, uv)?;
         let j = jacobian_dir(self.mapping, w);
-        if !exceeds(j, 1e-7) || !exceeds(pdf_uv, 0.0) {
+        if !(j > 1e-7) || !(pdf_uv > 0.0) {
             return None;
         }
         let pdf = pdf_uv / j;
@@ -111,7 +110,7 @@ impl EnvironmentLight {
             return 0.0;
         };
         let j = jacobian_dir(self.mapping, w.normalize());
-        if !exceeds(j, 1e-7) {
+        if !(j > 1e-7) {
             return 0.0;
         }
         self.dist

@@ -3,7 +3,6 @@
 
 use super::{ShapeSample, area_to_solid_angle};
 use crate::geometry::TriangleMesh;
-use crate::light::exceeds;
 use crate::math::{AliasTable, PI, luminance, warp};
 use glam::{Affine3A, Vec2, Vec3};
 
@@ -53,7 +52,7 @@ impl MeshLight {
             ];
             let c = (t[1] - t[0]).cross(t[2] - t[0]);
             let a2 = c.length();
-            if !exceeds(a2, 0.0) || !a2.is_finite() {
+            if !(a2 > 0.0) || !a2.is_finite() {
                 continue;
             }
             tris.push(t);

@@ -122,11 +122,11 @@ impl ShapeSample {
         let wi = d * inv_distance;
         // pdf_area · d² / |cos θ_light|, as `area_to_solid_angle`.
         let cos = n.dot(wi).abs();
-        if !exceeds(cos, 1e-7) {
+        if !(cos > 1e-7) {
             return None;
         }
         let pdf = pdf_area * d2 / cos;
-        if !exceeds(pdf, 0.0) || !pdf.is_finite() {
+        if !(pdf > 0.0) || !pdf.is_finite() {
             return None;
         }
         Some(ShapeSample {
@@ -144,19 +144,13 @@ impl ShapeSample {
 pub fn area_to_solid_angle(pdf_area: f32, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
     let d = p_light - p_ref;
     let d2 = d.length_squared();
-    if !exceeds(d2, 0.0) {
+    if !(d2 > 0.0) {
         return 0.0;
     }
     let cos = (n_light.dot(d) / d2.sqrt()).abs();
-    if !exceeds(cos, 1e-7) {
+    if !(cos > 1e-7) {
         return 0.0;
     }
     let pdf = pdf_area * d2 / cos;
     if pdf.is_finite() { pdf } else { 0.0 }
-}
-
-/// `a > b`, false when either is NaN (a readable form of the NaN-safe `!(a > b)` tests).
-#[inline]
-pub fn exceeds(a: f32, b: f32) -> bool {
-    a > b
 }

@@ -1,7 +1,6 @@
 //! Delta lights without extent: the isotropic point light and the directional light.
 
 use super::LightSample;
-use crate::light::exceeds;
 use crate::math::{PI, luminance};
 use glam::Vec3;
 
@@ -30,7 +29,7 @@ impl PointLight {
 pub(super) fn delta_towards(position: Vec3, p: Vec3, intensity: Vec3) -> Option<LightSample> {
     let d = position - p;
     let d2 = d.length_squared();
-    if !exceeds(d2, 0.0) || !d2.is_finite() || intensity == Vec3::ZERO {
+    if !(d2 > 0.0) || !d2.is_finite() || intensity == Vec3::ZERO {
         return None;
     }
     let distance = d2.sqrt();

@@ -14,7 +14,6 @@
 //! linear part). For a similarity transform the factor is exactly 1 and is skipped.
 
 use super::ShapeSample;
-use crate::light::exceeds;
 use crate::math::{Frame, PI, luminance, warp};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 
@@ -59,11 +58,7 @@ impl SphereLight {
     pub fn new(center: Vec3, radius: f32, to_world: Affine3A, radiance: Vec3) -> Option<Self> {
         let a = to_world.matrix3;
         let det = a.determinant();
-        if !exceeds(radius, 0.0)
-            || !radius.is_finite()
-            || !exceeds(det.abs(), 1e-12)
-            || !det.is_finite()
-        {
+        if !(radius > 0.0) || !radius.is_finite() || !(det.abs() > 1e-12) || !det.is_finite() {
             return None;
         }
         let normal_matrix = a.inverse().transpose();
@@ -144,7 +139,7 @@ impl SphereLight {
             let w = x - q;
             let do2 = w.length_squared();
             let cos = (n.dot(w) / do2.sqrt()).abs();
-            if !exceeds(cos, 1e-7) || !exceeds(do2, 0.0) {
+            if !(cos > 1e-7) || !(do2 > 0.0) {
                 return None;
             }
             (x, do2 / (cos * 4.0 * PI * r2))
@@ -155,7 +150,7 @@ impl SphereLight {
         let pdf = self.world_pdf(pdf_o, q, x, n_o, p, pl, n_w)?;
         let wv = pl - p;
         let distance = wv.length();
-        if !exceeds(distance, 0.0) || !pdf.is_finite() {
+        if !(distance > 0.0) || !pdf.is_finite() {
             return None;
         }
         Some(ShapeSample {
@@ -175,7 +170,7 @@ impl SphereLight {
         let dc = c - p;
         let d2 = dc.length_squared();
         let r2 = r * r;
-        if !exceeds(d2, r2 * 1.0001) {
+        if !(d2 > r2 * 1.0001) {
             // Inside (or on) the sphere: a uniform point on its surface.
             let n = warp::uniform_sphere(u);
             let x = c + r * n;
@@ -188,7 +183,7 @@ impl SphereLight {
         let disc = (r2 - (d2 - b * b)).max(0.0);
         let t = (b - disc.sqrt()).max(0.0);
         let x = p + t * w;
-        if !exceeds(t, 0.0) || !pdf.is_finite() {
+        if !(t > 0.0) || !pdf.is_finite() {
             return None;
         }
         Some(ShapeSample {
@@ -214,7 +209,7 @@ impl SphereLight {
         pl: Vec3,
         n_w: Vec3,
     ) -> Option<f32> {
-        if !exceeds(pdf_o, 0.0) || !pdf_o.is_finite() {
+        if !(pdf_o > 0.0) || !pdf_o.is_finite() {
             return None;
         }
         if self.similarity {
@@ -226,7 +221,7 @@ impl SphereLight {
         let dw2 = ww.length_squared();
         let cos_o = (n_o.dot(wo) / do2.sqrt()).abs();
         let cos_w = (n_w.dot(ww) / dw2.sqrt()).abs();
-        if !exceeds(cos_w, 1e-7) || !exceeds(do2, 0.0) {
+        if !(cos_w > 1e-7) || !(do2 > 0.0) {
             return None;
         }
         let pdf = pdf_o * (cos_o / do2) * (dw2 / (cos_w * self.area_scale(n_o)));
@@ -263,7 +258,7 @@ impl SphereLight {
             let w = x - q;
             let do2 = w.length_squared();
             let cos = (n_o.dot(w) / do2.sqrt()).abs();
-            if !exceeds(cos, 1e-7) {
+            if !(cos > 1e-7) {
                 return 0.0;
             }
             do2 / (cos * 4.0 * PI * r2)
@@ -288,7 +283,7 @@ impl SphereLight {
         let b = oo.dot(dd);
         let c = oo.length_squared() - self.radius * self.radius;
         let disc = b * b - a * c;
-        if disc.is_nan() || disc < 0.0 || !exceeds(a, 0.0) {
+        if disc.is_nan() || disc < 0.0 || !(a > 0.0) {
             return None;
         }
         let s = disc.sqrt();

@@ -2,7 +2,6 @@
 
 use super::LightSample;
 use super::point::delta_towards;
-use crate::light::exceeds;
 use crate::math::{PI, luminance};
 use glam::Vec3;
 
@@ -51,7 +50,7 @@ impl SpotLight {
             return 1.0;
         }
         let span = self.cos_falloff - self.cos_coverage;
-        if !exceeds(span, 0.0) {
+        if !(span > 0.0) {
             return 1.0;
         }
         let s = ((c - self.cos_coverage) / span).clamp(0.0, 1.0);
