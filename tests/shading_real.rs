@@ -104,7 +104,7 @@ fn real_scene_hits_shade_to_finite_consistent_values() {
                     );
                     assert!((s.wi.length() - 1.0).abs() < 1e-3, "{at}");
                     if !s.delta {
-                        let f = surf.bsdf.eval(si.wo, s.wi);
+                        let f = surf.bsdf.eval_cos(si.wo, s.wi);
                         let pdf = surf.bsdf.pdf(si.wo, s.wi, strategy);
                         let expect = f / pdf;
                         assert!(

@@ -2,9 +2,12 @@
 //! modified, normalized) and Torrance-Sparrow, plus the smooth specular lobes
 //! (mirror, dielectric, conductor) that materials build.
 //!
-//! All directions are in the local shading frame (normal = +z), pointing away
-//! from the surface. `eval` returns the BRDF value f(wo, wi) (per steradian,
-//! without the cosine); `pdf` is a solid-angle density.
+//! Directions point away from the surface. One name per quantity:
+//! `eval` is the BRDF value f(wo, wi) itself (per steradian, no cosine;
+//! [`SmoothBrdf::eval`](brdf::SmoothBrdf::eval)), `eval_cos` is f(wo, wi)·|cos θi|,
+//! what the estimators multiply by radiance ([`Bsdf::eval_cos`] in world space,
+//! `SmoothBrdf::eval_cos` in the local shading frame, normal = +z); `pdf` is a
+//! solid-angle density.
 
 // `!(x > 0.0)` is deliberate throughout: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -152,7 +155,7 @@ impl Bsdf {
     /// `f(wo, wi) · |cos θi|` of the smooth part, world-space unit vectors
     /// pointing away from the surface; θi is measured from the shading normal.
     /// Zero when either direction is below the geometric or the shading surface.
-    pub fn eval(&self, wo: Vec3, wi: Vec3) -> Vec3 {
+    pub fn eval_cos(&self, wo: Vec3, wi: Vec3) -> Vec3 {
         if !(wo.dot(self.ng) > 0.0 && wi.dot(self.ng) > 0.0 && self.has_smooth()) {
             return Vec3::ZERO;
         }

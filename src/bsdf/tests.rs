@@ -174,7 +174,7 @@ fn sample_weight_is_eval_over_pdf() {
                 "{name}: {pdf} vs {}",
                 s.pdf
             );
-            let expected = bsdf.eval(wo, s.wi) / pdf;
+            let expected = bsdf.eval_cos(wo, s.wi) / pdf;
             assert!(
                 (expected - s.weight).abs().max_element() <= 1e-3 * expected.max_element() + 1e-6,
                 "{name}: {expected} vs {}",
@@ -190,7 +190,7 @@ fn albedo(b: &Bsdf, wo: Vec3, n: usize) -> Vec3 {
     let mut acc = Vec3::ZERO;
     for _ in 0..n {
         let wi = warp::cosine_hemisphere(rng.next_2d());
-        acc += b.eval(wo, wi) / warp::cosine_hemisphere_pdf(wi);
+        acc += b.eval_cos(wo, wi) / warp::cosine_hemisphere_pdf(wi);
     }
     acc / n as f32
 }
@@ -319,7 +319,7 @@ fn classic_blinn_phong_matches_the_ray_tracer_formula() {
     let (wo, wi) = (dir(30.0, 0.0), dir(20.0, 180.0));
     let h = (wo + wi).normalize();
     let expected = kd * wi.z + ks * h.z.powf(40.0);
-    assert!((b.eval(wo, wi) - expected).length() < 1e-5);
+    assert!((b.eval_cos(wo, wi) - expected).length() < 1e-5);
 }
 
 #[test]
@@ -329,8 +329,8 @@ fn below_the_surface_is_black_and_never_nan() {
         Vec3::ONE,
         Some(params(BrdfKind::TorranceSparrow, 5.0, false)),
     );
-    assert_eq!(b.eval(dir(30.0, 0.0), dir(120.0, 0.0)), Vec3::ZERO);
-    assert_eq!(b.eval(dir(120.0, 0.0), dir(30.0, 0.0)), Vec3::ZERO);
+    assert_eq!(b.eval_cos(dir(30.0, 0.0), dir(120.0, 0.0)), Vec3::ZERO);
+    assert_eq!(b.eval_cos(dir(120.0, 0.0), dir(30.0, 0.0)), Vec3::ZERO);
     assert_eq!(
         b.pdf(dir(30.0, 0.0), dir(120.0, 0.0), SamplingStrategy::Cosine),
         0.0
@@ -352,7 +352,7 @@ fn below_the_surface_is_black_and_never_nan() {
     ] {
         for kind in KINDS {
             let b = local_bsdf(Vec3::ONE, Vec3::ONE, Some(params(kind, 3.0, true)));
-            assert!(b.eval(wo, wi).is_finite());
+            assert!(b.eval_cos(wo, wi).is_finite());
             assert!(b.pdf(wo, wi, SamplingStrategy::Brdf).is_finite());
         }
     }
@@ -365,7 +365,7 @@ fn kd_fresnel_darkens_the_diffuse_part() {
     p.kd_fresnel = true;
     let fres = local_bsdf(Vec3::ONE, Vec3::ZERO, Some(p));
     let (wo, wi) = (dir(70.0, 0.0), dir(10.0, 90.0));
-    let (a, b) = (plain.eval(wo, wi).x, fres.eval(wo, wi).x);
+    let (a, b) = (plain.eval_cos(wo, wi).x, fres.eval_cos(wo, wi).x);
     let h = (wo + wi).normalize();
     let f = fresnel::schlick(wo.dot(h), 1.5);
     assert!(b < a && (b - a * (1.0 - f)).abs() < 1e-5);

@@ -507,7 +507,7 @@ impl PathTracer {
         let u_pick = rng.next_f32();
         let u = rng.next_2d();
         let (light, pmf, ls) = ctx.lights.sample_one(si.p, u_pick, u)?;
-        let f = surf.bsdf.eval(si.wo, ls.wi);
+        let f = surf.bsdf.eval_cos(si.wo, ls.wi);
         if f == Vec3::ZERO || !(ls.pdf > 0.0) || !(pmf > 0.0) {
             return None;
         }

@@ -237,7 +237,7 @@ mod tests {
         assert_eq!(surf.emitted, Vec3::ZERO);
         // Classic Blinn-Phong with the light straight above and the eye too:
         // kd·cosθ + ks·1.
-        let f = surf.bsdf.eval(surf.si.wo, Vec3::Z);
+        let f = surf.bsdf.eval_cos(surf.si.wo, Vec3::Z);
         assert!((f - (s.materials[0].diffuse + s.materials[0].specular)).length() < 1e-5);
     }
 

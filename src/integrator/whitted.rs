@@ -260,7 +260,7 @@ fn light_contribution(
     ls: &LightSample,
     time: f32,
 ) -> Option<(Ray, Vec3)> {
-    let f = lit.bsdf.eval(lit.wo, ls.wi);
+    let f = lit.bsdf.eval_cos(lit.wo, ls.wi);
     if f == Vec3::ZERO {
         return None;
     }
