@@ -84,102 +84,14 @@ impl LightSet {
         emitters: &[Emitter<'_>],
         bounds: Option<(Vec3, Vec3)>,
     ) -> Self {
-        let mut lights = Vec::new();
-        let mut lo = Vec3::splat(f32::INFINITY);
-        let mut hi = Vec3::splat(f32::NEG_INFINITY);
-        let mut grow = |p: Vec3| {
-            if p.is_finite() {
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
-        };
-        for d in descs {
-            let light = match d {
-                LightDesc::Point {
-                    position,
-                    intensity,
-                } => {
-                    grow(*position);
-                    Some(Light::Point(PointLight {
-                        position: *position,
-                        intensity: *intensity,
-                    }))
-                }
-                LightDesc::Spot {
-                    position,
-                    direction,
-                    intensity,
-                    coverage_deg,
-                    falloff_deg,
-                } => {
-                    grow(*position);
-                    SpotLight::new(
-                        *position,
-                        *direction,
-                        *intensity,
-                        *coverage_deg,
-                        *falloff_deg,
-                    )
-                    .map(Light::Spot)
-                }
-                LightDesc::Directional {
-                    direction,
-                    radiance,
-                } => DirectionalLight::new(*direction, *radiance).map(Light::Directional),
-                LightDesc::Area {
-                    center,
-                    edge_u,
-                    edge_v,
-                    radiance,
-                } => {
-                    grow(*center + 0.5 * (*edge_u + *edge_v));
-                    grow(*center - 0.5 * (*edge_u + *edge_v));
-                    AreaLight::new(*center, *edge_u, *edge_v, *radiance).map(Light::Area)
-                }
-                LightDesc::Environment {
-                    image,
-                    mapping,
-                    scale,
-                } => EnvironmentLight::new(image, *mapping, *scale).map(Light::Environment),
-            };
-            lights.extend(light);
-        }
+        let mut extent = Extent::default();
+        let mut lights: Vec<Light> = descs
+            .iter()
+            .filter_map(|d| light_of_desc(d, &mut extent))
+            .collect();
         let mut object_lights = Vec::new();
         for e in emitters {
-            if e.radiance == Vec3::ZERO || !e.radiance.is_finite() {
-                continue;
-            }
-            let light = match e.shape {
-                Shape::Mesh(m) => MeshLight::new(
-                    m,
-                    &e.instance.object_to_world,
-                    e.radiance,
-                    MESH_LIGHTS_TWO_SIDED,
-                )
-                .map(|light| {
-                    for i in 0..light.triangle_count() {
-                        light.triangle(i).0.into_iter().for_each(&mut grow);
-                    }
-                    Light::Mesh {
-                        light,
-                        object: e.object,
-                    }
-                }),
-                Shape::Sphere(s) => {
-                    SphereLight::new(s.center, s.radius, e.instance.object_to_world, e.radiance)
-                        .map(|light| {
-                            let c = e.instance.object_to_world.transform_point3(s.center);
-                            let r = (light.area / (4.0 * crate::math::PI)).sqrt();
-                            grow(c - Vec3::splat(r));
-                            grow(c + Vec3::splat(r));
-                            Light::Sphere {
-                                light,
-                                object: e.object,
-                            }
-                        })
-                }
-            };
-            if let Some(light) = light {
+            if let Some(light) = light_of_emitter(e, &mut extent) {
                 let o = e.object as usize;
                 if object_lights.len() <= o {
                     object_lights.resize(o + 1, u32::MAX);
@@ -188,7 +100,7 @@ impl LightSet {
                 lights.push(light);
             }
         }
-        let (lo, hi) = bounds.unwrap_or((lo, hi));
+        let (lo, hi) = bounds.unwrap_or((extent.lo, extent.hi));
         let r = 0.5 * (hi - lo).length();
         let scene_radius = if r.is_finite() && r > 0.0 { r } else { 1.0 };
         let powers: Vec<f32> = lights.iter().map(|l| l.power(scene_radius)).collect();
@@ -347,6 +259,122 @@ impl LightSet {
         match self.env.map(|i| &self.lights[i]) {
             Some(Light::Environment(l)) => l.pdf(dir),
             _ => 0.0,
+        }
+    }
+}
+
+/// The box around every light's position, grown as the lights are built (the
+/// scene radius of infinitely distant lights' power when no bounds are given).
+struct Extent {
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl Default for Extent {
+    fn default() -> Self {
+        Extent {
+            lo: Vec3::splat(f32::INFINITY),
+            hi: Vec3::splat(f32::NEG_INFINITY),
+        }
+    }
+}
+
+impl Extent {
+    /// Includes `p` (non-finite points are ignored).
+    fn grow(&mut self, p: Vec3) {
+        if p.is_finite() {
+            self.lo = self.lo.min(p);
+            self.hi = self.hi.max(p);
+        }
+    }
+}
+
+/// The light a scene's light description makes, or `None` when it emits
+/// nothing or is degenerate (each light's constructor says when).
+fn light_of_desc(d: &LightDesc, extent: &mut Extent) -> Option<Light> {
+    match d {
+        LightDesc::Point {
+            position,
+            intensity,
+        } => {
+            extent.grow(*position);
+            Some(Light::Point(PointLight {
+                position: *position,
+                intensity: *intensity,
+            }))
+        }
+        LightDesc::Spot {
+            position,
+            direction,
+            intensity,
+            coverage_deg,
+            falloff_deg,
+        } => {
+            extent.grow(*position);
+            SpotLight::new(
+                *position,
+                *direction,
+                *intensity,
+                *coverage_deg,
+                *falloff_deg,
+            )
+            .map(Light::Spot)
+        }
+        LightDesc::Directional {
+            direction,
+            radiance,
+        } => DirectionalLight::new(*direction, *radiance).map(Light::Directional),
+        LightDesc::Area {
+            center,
+            edge_u,
+            edge_v,
+            radiance,
+        } => {
+            extent.grow(*center + 0.5 * (*edge_u + *edge_v));
+            extent.grow(*center - 0.5 * (*edge_u + *edge_v));
+            AreaLight::new(*center, *edge_u, *edge_v, *radiance).map(Light::Area)
+        }
+        LightDesc::Environment {
+            image,
+            mapping,
+            scale,
+        } => EnvironmentLight::new(image, *mapping, *scale).map(Light::Environment),
+    }
+}
+
+/// The light an emitting object makes (a mesh light or a sphere/ellipsoid
+/// light), or `None` for zero or non-finite radiance and degenerate shapes.
+fn light_of_emitter(e: &Emitter<'_>, extent: &mut Extent) -> Option<Light> {
+    if e.radiance == Vec3::ZERO || !e.radiance.is_finite() {
+        return None;
+    }
+    match e.shape {
+        Shape::Mesh(m) => {
+            let light = MeshLight::new(
+                m,
+                &e.instance.object_to_world,
+                e.radiance,
+                MESH_LIGHTS_TWO_SIDED,
+            )?;
+            for i in 0..light.triangle_count() {
+                light.triangle(i).0.into_iter().for_each(|p| extent.grow(p));
+            }
+            Some(Light::Mesh {
+                light,
+                object: e.object,
+            })
+        }
+        Shape::Sphere(s) => {
+            let light =
+                SphereLight::new(s.center, s.radius, e.instance.object_to_world, e.radiance)?;
+            let c = e.instance.object_to_world.transform_point3(s.center);
+            let r = (light.area / (4.0 * crate::math::PI)).sqrt();
+            extent.grow(c - Vec3::splat(r));
+            extent.grow(c + Vec3::splat(r));
+            Some(Light::Sphere {
+                light,
+                object: e.object,
+            })
         }
     }
 }
