@@ -8,6 +8,7 @@ use crate::accel::{self, Accel, Backend, Traversal};
 use crate::bsdf::SamplingStrategy;
 use crate::camera::{Camera, CameraDesc};
 use crate::compare;
+use crate::integrator::backface_probe::{BackfaceChoice, choose_culling};
 use crate::integrator::debug::{Debug, DebugMode};
 use crate::integrator::path::{PathOverrides, PathTracer, Roulette};
 use crate::integrator::whitted::Whitted;
@@ -88,8 +89,14 @@ pub struct RenderArgs {
     /// Camera rays pass through the back faces of triangles, as if the scene
     /// said `<BackfaceCulling>true</BackfaceCulling>` (the 2018 seed scenes'
     /// renders were made this way: their cameras look into closed boxes).
-    #[arg(long)]
+    /// Without either flag, a scene that does not ask for culling gets it when
+    /// most of a few thousand probe camera rays see a back face first.
+    #[arg(long, overrides_with = "no_cull_backfaces")]
     pub cull_backfaces: bool,
+    /// Camera rays stop at back faces, even where the scene asks for culling
+    /// or the probe would turn it on.
+    #[arg(long, overrides_with = "cull_backfaces")]
+    pub no_cull_backfaces: bool,
     /// Embree traversal mode: `fast` (default) may let a ray slip through a
     /// shared edge; `robust` is watertight and about 20 % slower.
     #[arg(long, value_enum, default_value_t = Traversal::Fast)]
@@ -328,7 +335,17 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
             cam.height = ((cam.height as f32 * s).round() as u32).max(1);
         }
     }
-    loaded.scene.backface_culling |= args.cull_backfaces;
+    let accel = build_accel(&loaded.scene, args.backend, args.traversal)?;
+    let culling = choose_culling(
+        &loaded.scene,
+        accel.as_ref(),
+        args.camera.as_deref(),
+        backface_choice(args),
+    )?;
+    loaded.scene.backface_culling = culling.cull;
+    if let Some(note) = culling.note {
+        eprintln!("note: {note}");
+    }
     let scene = &loaded.scene;
     let cameras: Vec<&CameraDesc> = match &args.camera {
         Some(id) => {
@@ -347,7 +364,6 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         "{}: the scene has no camera",
         args.scene.display()
     );
-    let accel = build_accel(scene, args.backend, args.traversal)?;
     let lights = render::scene_lights(scene);
     let ctx = RenderContext {
         scene,
@@ -375,6 +391,17 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         }
     }
     Ok(0)
+}
+
+/// `--cull-backfaces` / `--no-cull-backfaces`, or neither (the probe decides).
+fn backface_choice(args: &RenderArgs) -> BackfaceChoice {
+    if args.cull_backfaces {
+        BackfaceChoice::Cull
+    } else if args.no_cull_backfaces {
+        BackfaceChoice::Keep
+    } else {
+        BackfaceChoice::Auto
+    }
 }
 
 /// The path-tracer overrides given on the command line.

@@ -101,11 +101,12 @@ fn tonemap_gamma_and_renderers() {
     };
     assert!(p.next_event_estimation && p.russian_roulette && !p.importance_sampling);
     assert_eq!(b.tonemap.unwrap().gamma, Gamma::Power(2.2));
-    // Camera 2 has no Renderer: the 2018 scene-level Integrator applies.
+    // Camera 2 has no Renderer: the 2018 scene-level Integrator applies, and
+    // the 2018 path tracer always estimates direct light (NEE on).
     let IntegratorDesc::PathTracing(p) = b.integrator else {
         panic!("{:?}", b.integrator)
     };
-    assert!(p.importance_sampling && !p.next_event_estimation);
+    assert!(p.importance_sampling && p.next_event_estimation && !p.russian_roulette);
 }
 
 #[test]

@@ -13,7 +13,9 @@
 //! | Torrance-Sparrow | kd/π + ks D F G / (4 cos θi cos θo), D = (p+2)/(2π) cos^p α_h |
 //!
 //! Torrance-Sparrow uses Cook-Torrance's G = min(1, 2 cosα_h cosθo / (wo·h),
-//! 2 cosα_h cosθi / (wo·h)) and Schlick's F at β = ∠(wo, h); with `kd_fresnel` the
+//! 2 cosα_h cosθi / (wo·h)) and F at β = ∠(wo, h): the exact conductor Fresnel
+//! when the material has an AbsorptionIndex k > 0 (and the BRDF no
+//! RefractiveIndex of its own), else Schlick's; with `kd_fresnel` the
 //! diffuse part becomes (1 − F) kd / π. The course defines no normalized Original
 //! variants; `normalized` is ignored for them.
 
@@ -29,14 +31,20 @@ pub struct SmoothBrdf {
     pub exponent: f32,
     pub normalized: bool,
     pub kd_fresnel: bool,
-    /// Index of refraction of Schlick's Fresnel term (Torrance-Sparrow only).
+    /// Index of refraction of the Fresnel term (Torrance-Sparrow only).
     pub eta: f32,
+    /// Extinction coefficient of the Fresnel term (Torrance-Sparrow only): 0
+    /// means Schlick's approximation with `eta`, above 0 the exact conductor
+    /// Fresnel of the complex index `eta + i·k`.
+    pub k: f32,
 }
 
 impl SmoothBrdf {
     /// The model for a material's `brdf` (`None`: the classic Blinn-Phong, i.e.
     /// Original Blinn-Phong with `phong_exponent`). `material_eta` is the material's
     /// RefractionIndex, used when the BRDF has no RefractiveIndex of its own.
+    /// Fresnel by Schlick's approximation; see [`for_material`](Self::for_material)
+    /// for metals.
     pub fn new(
         kd: Vec3,
         ks: Vec3,
@@ -44,6 +52,29 @@ impl SmoothBrdf {
         phong_exponent: f32,
         material_eta: f32,
     ) -> Self {
+        Self::for_material(kd, ks, brdf, phong_exponent, material_eta, 0.0)
+    }
+
+    /// [`new`](Self::new) for a material that may carry an AbsorptionIndex
+    /// `material_k` (2022 style: RefractionIndex and AbsorptionIndex on the
+    /// material, e.g. gold 0.37 / 2.82). A Torrance-Sparrow BRDF on it uses the
+    /// exact conductor Fresnel of `material_eta + i·material_k` when
+    /// `material_k > 0`; a BRDF with its own RefractiveIndex (2018–19) keeps
+    /// Schlick's approximation with that index, as does `material_k = 0`.
+    pub fn for_material(
+        kd: Vec3,
+        ks: Vec3,
+        brdf: Option<BrdfParams>,
+        phong_exponent: f32,
+        material_eta: f32,
+        material_k: f32,
+    ) -> Self {
+        let k = match brdf {
+            Some(b) if b.refractive_index.is_none() && material_k.is_finite() => {
+                material_k.max(0.0)
+            }
+            _ => 0.0,
+        };
         let (kind, exponent, normalized, kd_fresnel, eta) = match brdf {
             None => (
                 BrdfKind::OriginalBlinnPhong,
@@ -79,6 +110,7 @@ impl SmoothBrdf {
             normalized,
             kd_fresnel,
             eta,
+            k,
         }
     }
 
@@ -167,7 +199,7 @@ impl SmoothBrdf {
         }
         let p = self.exponent;
         let d = (p + 2.0) * INV_2PI * lobe_pow(nh, p);
-        let f = fresnel::schlick(oh, self.eta);
+        let f = self.fresnel(oh);
         let g = (2.0 * nh * co / oh).min(2.0 * nh * ci / oh).min(1.0);
         let kd = if self.kd_fresnel {
             self.kd * (1.0 - f)
@@ -175,6 +207,16 @@ impl SmoothBrdf {
             self.kd
         };
         kd * (ci * INV_PI) + self.ks * (d * f * g / (4.0 * co))
+    }
+
+    /// Torrance-Sparrow's Fresnel term at `cos β = wo·h`: exact conductor
+    /// Fresnel with an extinction coefficient, else Schlick's.
+    fn fresnel(&self, cos_beta: f32) -> f32 {
+        if self.k > 0.0 {
+            fresnel::conductor_exact(cos_beta, self.eta, self.k)
+        } else {
+            fresnel::schlick(cos_beta, self.eta)
+        }
     }
 
     /// Selection weights `(diffuse, glossy)` of the BRDF-proportional strategy:

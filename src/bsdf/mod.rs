@@ -104,6 +104,9 @@ pub struct Bsdf {
     pub phong_exponent: f32,
     /// Index of refraction for Torrance-Sparrow's Fresnel term.
     pub refraction_index: f32,
+    /// The material's AbsorptionIndex (extinction coefficient k; 0: none), for
+    /// Torrance-Sparrow's Fresnel term (see [`SmoothBrdf::for_material`]).
+    pub absorption_index: f32,
     pub specular: Option<SpecularLobe>,
     /// Glossy perturbation of specular branches (0 = perfect).
     pub roughness: f32,
@@ -123,6 +126,7 @@ impl Default for Bsdf {
             brdf: None,
             phong_exponent: 1.0,
             refraction_index: 1.0,
+            absorption_index: 0.0,
             specular: None,
             roughness: 0.0,
             front_face: true,
@@ -140,12 +144,13 @@ fn pick_weight(c: Vec3) -> f32 {
 impl Bsdf {
     /// The smooth part as a local-frame model.
     pub fn smooth(&self) -> SmoothBrdf {
-        SmoothBrdf::new(
+        SmoothBrdf::for_material(
             self.kd,
             self.ks,
             self.brdf,
             self.phong_exponent,
             self.refraction_index,
+            self.absorption_index,
         )
     }
 

@@ -496,3 +496,76 @@ fn sample_picks_branches_in_proportion_to_weight() {
     // The estimator of the total weight (1) is unbiased.
     assert!(((mean / n as f32) - Vec3::ONE).abs().max_element() < 0.01);
 }
+
+/// Torrance-Sparrow's glossy value at `(wo, wi)` for Fresnel value `f`
+/// (kd = 0, ks = 1, exponent `p`), times cos θi: D F G / (4 cos θo) · ... / cos θi · cos θi.
+fn torrance_sparrow_cos_with(f: f32, p: f32, wo: Vec3, wi: Vec3) -> f32 {
+    let h = (wo + wi).normalize();
+    let d = (p + 2.0) / (2.0 * PI) * h.z.powf(p);
+    let oh = wo.dot(h);
+    let g = (2.0 * h.z * wo.z / oh).min(2.0 * h.z * wi.z / oh).min(1.0);
+    d * f * g / (4.0 * wo.z)
+}
+
+#[test]
+fn torrance_sparrow_on_a_metal_uses_the_exact_conductor_fresnel() {
+    // 2022 style: gold's RefractionIndex and AbsorptionIndex on the material,
+    // no RefractiveIndex on the BRDF.
+    let brdf = BrdfParams {
+        refractive_index: None,
+        ..params(BrdfKind::TorranceSparrow, 50.0, false)
+    };
+    let gold = Bsdf {
+        refraction_index: 0.37,
+        absorption_index: 2.82,
+        ..local_bsdf(Vec3::ZERO, Vec3::ONE, Some(brdf))
+    };
+    for (wo, wi) in [
+        (dir(30.0, 0.0), dir(30.0, 180.0)),
+        (dir(60.0, 0.0), dir(55.0, 170.0)),
+        (dir(5.0, 90.0), dir(8.0, 275.0)),
+    ] {
+        let oh = wo.dot((wo + wi).normalize());
+        let want =
+            torrance_sparrow_cos_with(fresnel::conductor_exact(oh, 0.37, 2.82), 50.0, wo, wi);
+        let got = gold.eval(wo, wi);
+        assert!(
+            (got - Vec3::splat(want)).abs().max_element() < 1e-4 * want.max(1.0),
+            "{got} vs {want}"
+        );
+        // About four times what Schlick's real-index Fresnel (R0 = 0.21) gives.
+        let schlick = torrance_sparrow_cos_with(fresnel::schlick(oh, 0.37), 50.0, wo, wi);
+        assert!(got.x > 3.0 * schlick, "{} vs Schlick {schlick}", got.x);
+    }
+}
+
+#[test]
+fn torrance_sparrow_keeps_schlick_without_absorption_or_with_its_own_index() {
+    let (wo, wi) = (dir(40.0, 0.0), dir(35.0, 180.0));
+    let oh = wo.dot((wo + wi).normalize());
+    let schlick = |eta| torrance_sparrow_cos_with(fresnel::schlick(oh, eta), 50.0, wo, wi);
+    // 2019: RefractiveIndex on the BRDF wins, even on a material with an AbsorptionIndex.
+    let own_index = Bsdf {
+        refraction_index: 0.37,
+        absorption_index: 2.82,
+        ..local_bsdf(
+            Vec3::ZERO,
+            Vec3::ONE,
+            Some(params(BrdfKind::TorranceSparrow, 50.0, false)),
+        )
+    };
+    assert!((own_index.eval(wo, wi).x - schlick(1.5)).abs() < 1e-5);
+    // No AbsorptionIndex: Schlick with the material's RefractionIndex.
+    let dielectric_like = Bsdf {
+        refraction_index: 0.37,
+        ..local_bsdf(
+            Vec3::ZERO,
+            Vec3::ONE,
+            Some(BrdfParams {
+                refractive_index: None,
+                ..params(BrdfKind::TorranceSparrow, 50.0, false)
+            }),
+        )
+    };
+    assert!((dielectric_like.eval(wo, wi).x - schlick(0.37)).abs() < 1e-5);
+}

@@ -29,6 +29,7 @@ pub struct RenderStats {
     pub camera_back_faces: u64,
 }
 
+pub mod backface_probe;
 pub mod debug;
 pub mod path;
 pub mod rays;

@@ -81,6 +81,7 @@ impl Material {
             brdf: self.brdf,
             phong_exponent: self.phong_exponent,
             refraction_index: self.refraction_index,
+            absorption_index: self.absorption_index,
             specular: self.specular_lobe(),
             roughness: self.roughness,
             front_face: si.front_face,
@@ -131,5 +132,18 @@ mod tests {
             .map(|b| b.weight)
             .sum();
         assert!(total.max_element() <= 1.0 + 1e-5, "{total}");
+    }
+
+    /// A 2022 metal (RefractionIndex + AbsorptionIndex under Torrance-Sparrow)
+    /// hands its extinction coefficient to the BSDF's Fresnel term.
+    #[test]
+    fn absorption_index_reaches_the_brdf() {
+        let gold = Material {
+            refraction_index: 0.37,
+            absorption_index: 2.82,
+            ..Default::default()
+        };
+        let b = gold.bsdf(&hit(true), Vec3::ZERO, Vec3::ONE);
+        assert_eq!((b.refraction_index, b.absorption_index), (0.37, 2.82));
     }
 }

@@ -9,7 +9,7 @@
 //!   <IntersectionTestEpsilon>1e-6</IntersectionTestEpsilon> <!-- default 1e-6 -->
 //!   <ZeroBasedIndexing>true</ZeroBasedIndexing>       <!-- default false -->
 //!   <BackfaceCulling>true</BackfaceCulling>           <!-- default false -->
-//!   <Integrator>PathTracing</Integrator>              <!-- 2018: for all cameras -->
+//!   <Integrator>PathTracing</Integrator>              <!-- 2018: for all cameras, NEE always on -->
 //!   <IntegratorParams>ImportanceSampling</IntegratorParams>
 //! </Scene>
 //! ```
@@ -79,7 +79,7 @@ pub fn build(ctx: &mut Ctx<'_>, doc: &Document) -> Result<Scene> {
         .unwrap_or(false);
 
     let scene_integrator = match root.child("Integrator") {
-        Some(i) => Some(super::camera::read_renderer(
+        Some(i) => Some(super::camera::read_scene_integrator(
             ctx,
             i,
             root.find("IntegratorParams"),

@@ -298,7 +298,27 @@ fn read_gamma(ctx: &Ctx<'_>, g: &Node) -> Result<Gamma> {
     Ok(Gamma::Power(v))
 }
 
-/// `<Renderer>` (or 2018 `<Integrator>`) and its parameter list.
+/// The 2018 scene-level `<Integrator>` and its `<IntegratorParams>`. The 2018
+/// path tracer "first run[s] the direct illumination computation" at every
+/// vertex and then follows one random ray (the seed's post for
+/// `cornellbox_path_*_100`), so next-event estimation (with MIS) is always on,
+/// whatever the parameter list names; `ImportanceSampling` still picks cosine
+/// over uniform directions.
+pub fn read_scene_integrator(
+    ctx: &mut Ctx<'_>,
+    integrator: &Node,
+    params: Option<&Node>,
+) -> Result<IntegratorDesc> {
+    Ok(match read_renderer(ctx, integrator, params)? {
+        IntegratorDesc::PathTracing(p) => IntegratorDesc::PathTracing(PathTracingParams {
+            next_event_estimation: true,
+            ..p
+        }),
+        classic => classic,
+    })
+}
+
+/// `<Renderer>` and its `<RendererParams>` (the 2019 and later dialect).
 pub fn read_renderer(
     ctx: &mut Ctx<'_>,
     renderer: &Node,
