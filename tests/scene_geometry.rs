@@ -279,3 +279,67 @@ fn windows_separators_and_relative_paths_resolve_against_the_scene_folder() {
     // Run from elsewhere: the path must not depend on the working directory.
     assert!(std::env::current_dir().unwrap() != d.join("scenes"));
 }
+
+/// 1-based line of the `n`-th (0-based) occurrence of `needle` in `text`.
+fn line_of(text: &str, needle: &str, n: usize) -> usize {
+    let at = text.match_indices(needle).nth(n).unwrap().0;
+    text[..at].matches('\n').count() + 1
+}
+
+/// A 2018 file defines `<Rotation id="1">` twice and refers to `r1` and `r2`:
+/// read by place in the list (the course's parsers index the list), with a
+/// warning naming both lines.
+#[test]
+fn a_repeated_rotation_id_is_read_by_place_with_a_warning() {
+    let defs = r#"<Rotation id="1">90 0 0 1</Rotation>
+    <Rotation id="1">90 1 0 0</Rotation>
+    <Rotation id="3">180 0 1 0</Rotation>"#;
+    let objects = r#"<Mesh id="1"><Material>1</Material><Transformations>r1</Transformations><Faces>1 2 3</Faces></Mesh>
+        <Mesh id="2"><Material>1</Material><Transformations>r2</Transformations><Faces>1 2 3</Faces></Mesh>
+        <Mesh id="3"><Material>1</Material><Transformations>r3</Transformations><Faces>1 2 3</Faces></Mesh>"#;
+    let xml = scene_with(&transforms(defs), objects);
+    let l = load_ok(&xml);
+    let image = |i: usize, p: Vec3| {
+        l.scene.objects[i]
+            .instance
+            .object_to_world
+            .transform_point3(p)
+    };
+    // r1: 90° about z takes x to y; r2: 90° about x takes y to z; r3: 180° about y.
+    assert!(approx(image(0, Vec3::X), Vec3::Y), "{}", image(0, Vec3::X));
+    assert!(approx(image(1, Vec3::Y), Vec3::Z), "{}", image(1, Vec3::Y));
+    assert!(approx(image(2, Vec3::X), -Vec3::X), "{}", image(2, Vec3::X));
+    let (first, second) = (line_of(&xml, "<Rotation", 0), line_of(&xml, "<Rotation", 1));
+    let w = l
+        .warnings
+        .iter()
+        .find(|w| w.message.contains("defined again"))
+        .expect("a warning for the repeated id");
+    assert!(
+        w.message.contains(&format!("lines {first} and {second}"))
+            && w.message.contains("Rotation 2"),
+        "{}",
+        w.message
+    );
+}
+
+/// Where the ids are not the elements' places, reading by place would change
+/// what the other ids mean: a repeated id stays an error naming both lines.
+#[test]
+fn a_repeated_id_whose_list_is_not_positional_is_an_error() {
+    let defs = r#"<Rotation id="1">90 0 0 1</Rotation>
+    <Rotation id="1">90 1 0 0</Rotation>
+    <Rotation id="2">180 0 1 0</Rotation>"#;
+    let objects = r#"<Mesh id="1"><Material>1</Material><Transformations>r2</Transformations><Faces>1 2 3</Faces></Mesh>"#;
+    let xml = scene_with(&transforms(defs), objects);
+    let e = load_err(&xml).to_string();
+    let (first, second) = (line_of(&xml, "<Rotation", 0), line_of(&xml, "<Rotation", 1));
+    assert!(
+        e.contains("duplicate Rotation 1") && e.contains(&format!("lines {first} and {second}")),
+        "{e}"
+    );
+    assert!(
+        e.contains(&format!(":{second}:")),
+        "located at the repeat: {e}"
+    );
+}

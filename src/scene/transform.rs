@@ -16,7 +16,7 @@
 use super::read::{Ctx, Result};
 use super::xml::{Node, tokens};
 use glam::{Affine3A, Mat4, Vec3};
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// The scene's named transformations, keyed by (kind letter, id).
 #[derive(Default)]
@@ -26,11 +26,20 @@ pub struct Transforms {
 
 impl Transforms {
     /// Reads the top-level `<Transformations>` element, if any.
-    pub fn read(ctx: &Ctx<'_>, scene: &Node) -> Result<Transforms> {
+    ///
+    /// Ids are unique per kind. A kind whose list repeats an id (a 2018 file
+    /// defines `<Rotation id="1">` twice) is read as the course's index-based
+    /// parsers read every list, `rN` being the N-th element of its kind, with a
+    /// warning naming both lines; but only where that reading agrees with the
+    /// ids for every other element (each one's id is its place in the list),
+    /// since elsewhere the author's intent is unknowable: a duplicate there is
+    /// an error.
+    pub fn read(ctx: &mut Ctx<'_>, scene: &Node) -> Result<Transforms> {
         let mut t = Transforms::default();
         let Some(list) = scene.child("Transformations") else {
             return Ok(t);
         };
+        let mut kinds: BTreeMap<char, Vec<Entry<'_>>> = BTreeMap::new();
         for node in &list.children {
             let letter = match node.name.as_str() {
                 "Translation" => 't',
@@ -44,27 +53,15 @@ impl Transforms {
                 .id()
                 .ok_or_else(|| ctx.err(node.pos, format!("<{}> without id", node.name)))?
                 .to_string();
-            let m = match letter {
-                't' => Affine3A::from_translation(ctx.vec3(node)?),
-                's' => {
-                    let s = ctx.vec3(node)?;
-                    if s.x == 0.0 || s.y == 0.0 || s.z == 0.0 {
-                        return Err(ctx.err_at(node, "scaling by zero makes the object vanish"));
-                    }
-                    Affine3A::from_scale(s)
-                }
-                'r' => {
-                    let v = ctx.floats_n(node, 4)?;
-                    let axis = Vec3::new(v[1], v[2], v[3]);
-                    let axis = axis
-                        .try_normalize()
-                        .ok_or_else(|| ctx.err_at(node, "rotation axis is zero"))?;
-                    Affine3A::from_axis_angle(axis, v[0].to_radians())
-                }
-                _ => composite(ctx, node)?,
-            };
-            if t.map.insert((letter, id.clone()), m).is_some() {
-                return Err(ctx.err(node.pos, format!("duplicate {}", node.label())));
+            let matrix = read_step(ctx, node, letter)?;
+            kinds
+                .entry(letter)
+                .or_default()
+                .push(Entry { node, id, matrix });
+        }
+        for (letter, entries) in kinds {
+            for (key, matrix) in resolve_ids(ctx, &entries)? {
+                t.map.insert((letter, key), matrix);
             }
         }
         Ok(t)
@@ -101,6 +98,86 @@ impl Transforms {
 }
 
 /// 16 numbers, row-major; the last row must be `0 0 0 1` (affine).
+
+/// One element of a `<Transformations>` kind, in file order.
+struct Entry<'n> {
+    node: &'n Node,
+    id: String,
+    matrix: Affine3A,
+}
+
+/// One kind's `(id, matrix)` pairs: by id when the ids are unique, else by
+/// place in the list where that is what the ids mean (see [`Transforms::read`]).
+fn resolve_ids(ctx: &mut Ctx<'_>, entries: &[Entry<'_>]) -> Result<Vec<(String, Affine3A)>> {
+    let mut first: HashMap<&str, &Node> = HashMap::new();
+    let mut repeats = Vec::new();
+    for (i, e) in entries.iter().enumerate() {
+        if let Some(earlier) = first.get(e.id.as_str()) {
+            repeats.push((i, *earlier));
+        } else {
+            first.insert(&e.id, e.node);
+        }
+    }
+    if repeats.is_empty() {
+        return Ok(entries.iter().map(|e| (e.id.clone(), e.matrix)).collect());
+    }
+    let positional = entries.iter().enumerate().all(|(i, e)| {
+        e.id.trim().parse::<usize>() == Ok(i + 1) || repeats.iter().any(|&(r, _)| r == i)
+    });
+    for &(i, earlier) in &repeats {
+        let e = &entries[i];
+        let lines = format!("lines {} and {}", earlier.pos.line, e.node.pos.line);
+        if !positional {
+            return Err(ctx.err(
+                e.node.pos,
+                format!(
+                    "duplicate {} ({lines}); the other ids of the list are not its \
+                     places, so it cannot be read by position either",
+                    e.node.label()
+                ),
+            ));
+        }
+        ctx.warn(
+            e.node.pos,
+            format!(
+                "{} is defined again ({lines}); read by place in the list, as the \
+                 course's index-based parsers do: the second is {} {}",
+                e.node.label(),
+                e.node.name,
+                i + 1
+            ),
+        );
+    }
+    Ok(entries
+        .iter()
+        .enumerate()
+        .map(|(i, e)| ((i + 1).to_string(), e.matrix))
+        .collect())
+}
+
+/// The matrix of one `<Translation>`, `<Scaling>`, `<Rotation>` or `<Composite>`.
+fn read_step(ctx: &Ctx<'_>, node: &Node, letter: char) -> Result<Affine3A> {
+    Ok(match letter {
+        't' => Affine3A::from_translation(ctx.vec3(node)?),
+        's' => {
+            let s = ctx.vec3(node)?;
+            if s.x == 0.0 || s.y == 0.0 || s.z == 0.0 {
+                return Err(ctx.err_at(node, "scaling by zero makes the object vanish"));
+            }
+            Affine3A::from_scale(s)
+        }
+        'r' => {
+            let v = ctx.floats_n(node, 4)?;
+            let axis = Vec3::new(v[1], v[2], v[3]);
+            let axis = axis
+                .try_normalize()
+                .ok_or_else(|| ctx.err_at(node, "rotation axis is zero"))?;
+            Affine3A::from_axis_angle(axis, v[0].to_radians())
+        }
+        _ => composite(ctx, node)?,
+    })
+}
+
 fn composite(ctx: &Ctx<'_>, node: &Node) -> Result<Affine3A> {
     let v = ctx.floats_n(node, 16)?;
     let rows: [[f32; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| v[r * 4 + c]));
