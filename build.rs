@@ -106,6 +106,11 @@ mod embree {
             ),
         }
         println!("cargo::rustc-link-lib=dylib=embree{}", install.major);
+        // Named in the error for a header that does not match the library.
+        println!(
+            "cargo::rustc-env=EMBER_EMBREE_HEADER={}",
+            install.header_dir.join("rtcore.h").display()
+        );
         println!("cargo::rustc-cfg=embree{}", install.major);
         generate_bindings(&install);
     }

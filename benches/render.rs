@@ -11,7 +11,6 @@ use ember::integrator::path::{PathOverrides, PathTracer};
 use ember::integrator::whitted::Whitted;
 use ember::integrator::{Integrator, IntegratorDesc, RenderContext};
 use ember::render::{RenderOptions, render_camera, scene_lights};
-use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// (name, scene relative to ../shared/scenes, resolution scale, samples per pixel)
@@ -42,13 +41,8 @@ const SCENES: [(&str, &str, f32, u32); 4] = [
     ),
 ];
 
-fn scenes_dir() -> Option<PathBuf> {
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    ["../shared/scenes", "../../shared/scenes"]
-        .iter()
-        .map(|r| here.join(r))
-        .find(|d| d.is_dir())
-}
+#[path = "../tests/common/shared.rs"]
+mod shared;
 
 fn main() {
     let mut c = Criterion::default()
@@ -56,8 +50,7 @@ fn main() {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(5))
         .configure_from_args();
-    let Some(dir) = scenes_dir() else {
-        eprintln!("skipping: ../shared/scenes not found");
+    let Some(dir) = shared::scenes_root() else {
         return;
     };
     let mut backends = vec![Backend::Bvh];
@@ -65,7 +58,9 @@ fn main() {
         backends.insert(0, Backend::Embree);
     }
     for (name, rel, scale, spp) in SCENES {
-        let path = dir.join(rel);
+        let Some(path) = shared::scene_in(&dir, rel) else {
+            continue;
+        };
         let mut scene = match ember::scene::load(&path, &Default::default()) {
             Ok(l) => l.scene,
             Err(e) => {

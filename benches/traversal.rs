@@ -8,7 +8,6 @@ use criterion::{Criterion, Throughput};
 use ember::accel::bench::{BenchRays, throughput};
 use ember::accel::{Accel, Backend, build};
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 const RAYS: usize = 50_000;
@@ -21,14 +20,8 @@ const SCENES: [(&str, &str); 2] = [
     ),
 ];
 
-fn scenes_dir() -> Option<PathBuf> {
-    // ../shared/scenes beside the checkout; ../../shared/scenes from a worktree.
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    ["../shared/scenes", "../../shared/scenes"]
-        .iter()
-        .map(|r| here.join(r))
-        .find(|d| d.is_dir())
-}
+#[path = "../tests/common/shared.rs"]
+mod shared;
 
 fn backends() -> Vec<Backend> {
     let mut v = vec![Backend::Bvh];
@@ -44,13 +37,14 @@ fn main() {
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(3))
         .configure_from_args();
-    let Some(dir) = scenes_dir() else {
-        eprintln!("skipping: ../shared/scenes not found");
+    let Some(dir) = shared::scenes_root() else {
         return;
     };
     let mut summary = Vec::new();
     for (name, rel) in SCENES {
-        let path = dir.join(rel);
+        let Some(path) = shared::scene_in(&dir, rel) else {
+            continue;
+        };
         let scene = match ember::scene::load(&path, &Default::default()) {
             Ok(l) => l.scene,
             Err(e) => {

@@ -12,6 +12,8 @@ use ember::scene::{Object, Scene};
 use glam::{Affine3A, Quat, Vec3};
 use std::path::{Path, PathBuf};
 
+mod common;
+
 // ---- scene construction ----
 
 fn scene(shapes: Vec<Shape>, instances: Vec<Instance>) -> Scene {
@@ -640,17 +642,7 @@ fn xml_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 #[test]
 fn course_scenes() {
-    // ../shared/scenes beside the checkout; ../../shared/scenes from a worktree.
-    let here = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let Some(root) = ["../shared/scenes", "../../shared/scenes"]
-        .iter()
-        .map(|r| here.join(r))
-        .find(|d| d.is_dir())
-    else {
-        eprintln!(
-            "skipping: ../shared/scenes not found next to {}",
-            here.display()
-        );
+    let Some(root) = common::shared::scenes_root() else {
         return;
     };
     let mut files = Vec::new();

@@ -13,14 +13,11 @@ use ember::render::{RenderOptions, render_camera};
 use ember::scene::{LoadOptions, Scene, load};
 use std::path::PathBuf;
 
+mod common;
+
+/// The 2019 path-tracing folder of the shared scenes (`None`: skip, said why).
 fn scenes() -> Option<PathBuf> {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipping: {} not found", dir.display());
-        None
-    }
+    common::shared::scene("course-2019/hw6/pathTracing")
 }
 
 const SHRINK: usize = 8;
@@ -85,7 +82,7 @@ fn ours_and_reference(
     spp: u32,
     ov: PathOverrides,
 ) -> Option<(RgbImage, RgbImage)> {
-    let dir = scenes()?.join("course-2019/hw6/pathTracing");
+    let dir = scenes()?;
     let scene = load(&dir.join(file), &LoadOptions::default())
         .unwrap()
         .scene;
@@ -238,7 +235,6 @@ fn russian_roulette_variants_match_their_references() {
 #[test]
 fn unbiased_russian_roulette_is_not_truncated() {
     let Some(dir) = scenes() else { return };
-    let dir = dir.join("course-2019/hw6/pathTracing");
     let scene = load(
         &dir.join("cornellbox_jaroslav_path_diffuse.xml"),
         &LoadOptions::default(),
@@ -286,7 +282,6 @@ fn unbiased_russian_roulette_is_not_truncated() {
 #[test]
 fn converged_variants_agree_on_the_cornell_box() {
     let Some(dir) = scenes() else { return };
-    let dir = dir.join("course-2019/hw6/pathTracing");
     let mut scene = load(
         &dir.join("cornellbox_jaroslav_path_diffuse.xml"),
         &LoadOptions::default(),

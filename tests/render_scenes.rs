@@ -21,16 +21,10 @@ use ember::integrator::{IntegratorDesc, RenderContext};
 use ember::render::{RenderOptions, render_camera, scene_lights};
 use ember::scene::{LoadOptions, load};
 use glam::Vec3;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn scenes_dir() -> Option<PathBuf> {
-    let local = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
-    if local.is_dir() {
-        return Some(local);
-    }
-    let env = PathBuf::from(std::env::var_os("EMBER_SCENES")?);
-    env.is_dir().then_some(env)
-}
+mod common;
+use common::shared::{scene_in, scenes_root};
 
 /// One scene to check.
 struct Case {
@@ -162,14 +156,12 @@ fn run(c: &Case, root: &Path) -> Result<(RgbImage, Option<RgbImage>), String> {
 }
 
 fn check(cases: &[Case]) {
-    let Some(root) = scenes_dir() else {
-        eprintln!("skipping: no ../shared/scenes next to the crate and no $EMBER_SCENES");
+    let Some(root) = scenes_root() else {
         return;
     };
     let mut failures = Vec::new();
     for c in cases {
-        if !root.join(c.scene).is_file() {
-            eprintln!("skipping {}: not found", c.scene);
+        if scene_in(&root, c.scene).is_none() {
             continue;
         }
         let result = run(c, &root);
@@ -277,8 +269,7 @@ fn course_2019_hw1_hw2_render_cleanly() {
 /// the 8-bit output must equal the official PNG almost everywhere.
 #[test]
 fn one_sample_scenes_match_byte_for_byte() {
-    let Some(root) = scenes_dir() else {
-        eprintln!("skipping: no ../shared/scenes next to the crate and no $EMBER_SCENES");
+    let Some(root) = scenes_root() else {
         return;
     };
     let cases = [
@@ -292,8 +283,7 @@ fn one_sample_scenes_match_byte_for_byte() {
         ),
     ];
     for (sc, rf) in cases {
-        if !root.join(sc).is_file() || !root.join(rf).is_file() {
-            eprintln!("skipping {sc}: not found");
+        if scene_in(&root, sc).is_none() || scene_in(&root, rf).is_none() {
             continue;
         }
         let loaded = load(&root.join(sc), &LoadOptions::default()).unwrap();

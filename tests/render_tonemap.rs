@@ -6,16 +6,10 @@
 use ember::compare;
 use ember::film::tonemap::to_ldr;
 use ember::film::{Gamma, Tonemap};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn scenes_dir() -> Option<PathBuf> {
-    let local = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
-    if local.is_dir() {
-        return Some(local);
-    }
-    let env = PathBuf::from(std::env::var_os("EMBER_SCENES")?);
-    env.is_dir().then_some(env)
-}
+mod common;
+use common::shared::{scene_in, scenes_root};
 
 /// Byte statistics of ours against the reference PNG: (mean |Δ|, share of
 /// channels within ±1, largest |Δ|).
@@ -36,10 +30,11 @@ fn byte_stats(ours: &[u8], reference: &[u8]) -> (f64, f64, u8) {
 fn check(root: &Path, exr: &str, tm: Tonemap) -> Option<(f64, f64, u8)> {
     let exr_path = root.join(exr);
     let png_path = exr_path.with_extension("png");
-    if !exr_path.is_file() || !png_path.is_file() {
-        eprintln!("skipping {exr}: not found");
-        return None;
-    }
+    scene_in(root, exr)?;
+    scene_in(
+        root,
+        &Path::new(exr).with_extension("png").to_string_lossy(),
+    )?;
     let hdr = compare::read_image(&exr_path).unwrap();
     let png = image::open(&png_path).unwrap().to_rgb8();
     assert_eq!(
@@ -66,8 +61,7 @@ const fn tm(key: f32, burn_percent: f32) -> Tonemap {
 
 #[test]
 fn official_hdr_references_tonemap_to_official_pngs() {
-    let Some(root) = scenes_dir() else {
-        eprintln!("skipping: no ../shared/scenes next to the crate and no $EMBER_SCENES");
+    let Some(root) = scenes_root() else {
         return;
     };
     let cases = [

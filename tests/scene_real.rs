@@ -4,21 +4,8 @@
 use ember::scene::{LoadOptions, load, summary};
 use std::path::{Path, PathBuf};
 
-fn scenes_dir() -> Option<PathBuf> {
-    // ../shared/scenes beside the checkout; ../../shared/scenes from a worktree folder.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let found = ["../shared/scenes", "../../shared/scenes"]
-        .iter()
-        .map(|r| root.join(r))
-        .find(|d| d.is_dir());
-    if found.is_none() {
-        eprintln!(
-            "skipping: ../shared/scenes not found next to {}",
-            root.display()
-        );
-    }
-    found
-}
+mod common;
+use common::shared::{scene, scenes_root as scenes_dir};
 
 fn xml_files(dir: &Path, out: &mut Vec<PathBuf>) {
     let Ok(rd) = std::fs::read_dir(dir) else {
@@ -73,12 +60,7 @@ fn every_real_scene_loads_or_names_a_missing_asset() {
 }
 
 fn load_real(rel: &str) -> Option<ember::scene::LoadedScene> {
-    let dir = scenes_dir()?;
-    let p = dir.join(rel);
-    if !p.is_file() {
-        eprintln!("skipping: {} not found", p.display());
-        return None;
-    }
+    let p = scene(rel)?;
     Some(load(&p, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}")))
 }
 

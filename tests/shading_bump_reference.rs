@@ -16,7 +16,8 @@ use ember::integrator::whitted::Whitted;
 use ember::render::{RenderOptions, render_camera, scene_lights};
 use ember::scene::{LoadOptions, load};
 use glam::Vec3;
-use std::path::{Path, PathBuf};
+
+mod common;
 
 const SHRINK: usize = 4;
 
@@ -48,16 +49,9 @@ fn shrink(img: &RgbImage, k: usize) -> RgbImage {
 /// (lum_ratio, block_mre) of our render of `scene` against `reference`, or
 /// `None` when the scenes folder is absent.
 fn measure(scene: &str, reference: &str) -> Option<(f64, f64)> {
-    let local = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/scenes");
-    let env = std::env::var_os("EMBER_SCENES").map(PathBuf::from);
-    let Some(root) = [Some(local), env]
-        .into_iter()
-        .flatten()
-        .find(|r| r.join(scene).is_file())
-    else {
-        eprintln!("skipping: {scene} not under ../shared/scenes or $EMBER_SCENES");
-        return None;
-    };
+    let root = common::shared::scenes_root()?;
+    common::shared::scene_in(&root, scene)?;
+    common::shared::scene_in(&root, reference)?;
     let loaded = load(&root.join(scene), &LoadOptions::default()).expect("scene loads");
     let scene = &loaded.scene;
     let mut cam = scene.cameras[0].clone();

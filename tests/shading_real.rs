@@ -10,23 +10,9 @@ use ember::integrator::surface::surface_at;
 use ember::math::{Rng, is_finite3};
 use ember::scene::{LoadOptions, load};
 use glam::Vec2;
-use std::path::{Path, PathBuf};
 
-fn scenes_dir() -> Option<PathBuf> {
-    // ../shared/scenes beside the checkout; ../../shared/scenes from a worktree folder.
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let found = ["../shared/scenes", "../../shared/scenes"]
-        .iter()
-        .map(|r| root.join(r))
-        .find(|d| d.is_dir());
-    if found.is_none() {
-        eprintln!(
-            "skipping: ../shared/scenes not found next to {}",
-            root.display()
-        );
-    }
-    found
-}
+mod common;
+use common::shared::{scene_in, scenes_root as scenes_dir};
 
 /// Scenes that exercise textures (all decal modes, bump and normal maps, Perlin,
 /// checkerboards), BRDFs, mirrors, conductors, dielectrics and roughness.
@@ -46,11 +32,9 @@ fn real_scene_hits_shade_to_finite_consistent_values() {
     let Some(dir) = scenes_dir() else { return };
     let mut hits = 0usize;
     for rel in SCENES {
-        let path = dir.join(rel);
-        if !path.is_file() {
-            eprintln!("skipping {rel}: not found");
+        let Some(path) = scene_in(&dir, rel) else {
             continue;
-        }
+        };
         let scene = load(&path, &LoadOptions::default())
             .unwrap_or_else(|e| panic!("{rel}: {e}"))
             .scene;

@@ -1,5 +1,8 @@
-//! Helpers for the scene tests: write small scenes into fresh temp folders.
+//! Helpers for the tests: write small scenes into fresh temp folders; find the
+//! shared course scenes ([`shared`]).
 #![allow(dead_code)]
+
+pub mod shared;
 
 use ember::scene::{LoadOptions, LoadedScene, SceneError, load};
 use std::path::PathBuf;

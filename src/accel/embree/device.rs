@@ -119,7 +119,9 @@ impl Device {
     }
 
     /// A device with an Embree configuration string such as `"threads=2,verbose=0"`.
-    /// Errors when the string holds a NUL byte or Embree refuses it.
+    /// Errors when the string holds a NUL byte or Embree refuses it, and when
+    /// the library writes hits past the room Ember gives them (a header that
+    /// does not match the library; see `layout.rs`).
     pub fn with_config(config: &str) -> Result<Self, String> {
         let config = CString::new(config)
             .map_err(|_| "embree device config contains a NUL byte".to_string())?;
@@ -137,9 +139,12 @@ impl Device {
         // whose address is stable and which outlives the callback registration
         // (`DeviceInner::drop` detaches it before the box is freed).
         unsafe { ffi::rtcSetDeviceErrorFunction(raw, Some(on_error), user) };
-        Ok(Device {
+        let device = Device {
             inner: Arc::new(DeviceInner { raw, sink }),
-        })
+        };
+        // No query may run before the library's hit layout is known to fit.
+        super::layout::check(&device)?;
+        Ok(device)
     }
 
     /// The raw handle, valid while `self` lives.

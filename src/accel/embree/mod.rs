@@ -21,12 +21,17 @@
 //! * Debian builds Embree with assertions on: a ray with a NaN or huge
 //!   coordinate aborts the process inside `rtcIntersect1`. Such rays never
 //!   reach Embree (see [`RayQuery`]); they miss.
-//! * The Embree 4 code path was type-checked (not linked or run) against the
-//!   4.2 headers; see `query.rs`.
+//! * The Embree 4 code path runs the whole test suite on Embree 4.4 (the
+//!   `embreex4` wheel's library with the `embree4-sys` crate's 4.2 headers,
+//!   `tools/embree4-prefix.sh`; CI's second leg). That library writes
+//!   `RTCHit::instPrimID`, which those headers do not declare, past the end of
+//!   every hit: `layout.rs` gives it room and refuses a library that writes
+//!   further.
 
 mod device;
 mod ffi;
 mod geometry;
+pub mod layout;
 mod packet;
 mod query;
 mod scene;

@@ -9,6 +9,7 @@
 //! geometry (the rays of `tests::random`).
 
 use super::ffi;
+use super::layout::RayHit16Slot;
 use super::query::{RawHit, RayQuery};
 use super::scene::Scene;
 
@@ -20,25 +21,32 @@ const _: () = assert!(std::mem::align_of::<ffi::RTCRayHit16>() >= 64);
 
 /// Lane masks: -1 active, 0 inactive (Embree's `valid` convention).
 #[repr(C, align(64))]
-struct Valid([i32; PACKET]);
+pub(super) struct Valid([i32; PACKET]);
 
-/// Fills the SoA ray fields of lane `i` (sanitised as in [`RayQuery`]).
-macro_rules! set_lane {
-    ($r:expr, $i:expr, $q:expr) => {{
-        let (r, i, q) = (&mut $r, $i, $q);
-        r.org_x[i] = q.origin[0];
-        r.org_y[i] = q.origin[1];
-        r.org_z[i] = q.origin[2];
-        r.tnear[i] = q.tnear.max(0.0); // NaN also becomes 0
-        r.dir_x[i] = q.dir[0];
-        r.dir_y[i] = q.dir[1];
-        r.dir_z[i] = q.dir[2];
-        r.time[i] = q.shutter_time();
-        r.tfar[i] = q.tfar;
-        r.mask[i] = u32::MAX;
-        r.id[i] = 0;
-        r.flags[i] = 0;
-    }};
+/// Every lane active.
+pub(super) const ALL_LANES: Valid = Valid([-1; PACKET]);
+
+/// Fills lane `i` of `rh`: the ray (sanitised as in [`RayQuery`]) and invalid
+/// hit ids.
+pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
+    let r = &mut rh.ray;
+    r.org_x[i] = q.origin[0];
+    r.org_y[i] = q.origin[1];
+    r.org_z[i] = q.origin[2];
+    r.tnear[i] = q.tnear.max(0.0); // NaN also becomes 0
+    r.dir_x[i] = q.dir[0];
+    r.dir_y[i] = q.dir[1];
+    r.dir_z[i] = q.dir[2];
+    r.time[i] = q.shutter_time();
+    r.tfar[i] = q.tfar;
+    r.mask[i] = u32::MAX;
+    r.id[i] = 0;
+    r.flags[i] = 0;
+    rh.hit.geomID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+    for level in rh.hit.instID.iter_mut() {
+        level[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+    }
 }
 
 /// Active lanes: the rays Embree accepts (the others are reported as misses /
@@ -60,21 +68,21 @@ pub(super) fn intersect16(
 ) {
     let n = rays.len().min(PACKET).min(out.len());
     let valid = valid_lanes(&rays[..n]);
-    let mut rh = ffi::RTCRayHit16::default();
+    let mut slot = RayHit16Slot::default();
+    let rh = &mut slot.rh;
     for (i, q) in rays[..n].iter().enumerate() {
         // Inactive lanes keep the zeroed default: no NaN ever reaches Embree's SIMD code.
         if valid.0[i] != 0 {
-            set_lane!(rh.ray, i, q);
+            set_lane(rh, i, q);
         }
     }
-    rh.hit.geomID = [ffi::RTC_INVALID_GEOMETRY_ID; PACKET];
-    rh.hit.primID = [ffi::RTC_INVALID_GEOMETRY_ID; PACKET];
-    for level in rh.hit.instID.iter_mut() {
-        *level = [ffi::RTC_INVALID_GEOMETRY_ID; PACKET];
-    }
-    call_intersect16(scene, &valid, &mut rh, coherent);
-    for (i, slot) in out[..n].iter_mut().enumerate() {
-        *slot =
+    // SAFETY: `slot` is a RayHit16Slot; every active lane holds a ray that
+    // passes Embree's `ray.valid()` with geomID/instID invalid, inactive lanes
+    // are zeroed and ignored.
+    unsafe { raw_intersect16(scene, &valid, slot.as_mut_ptr(), coherent) };
+    let rh = &slot.rh;
+    for (i, out) in out[..n].iter_mut().enumerate() {
+        *out =
             (valid.0[i] != 0 && rh.hit.geomID[i] != ffi::RTC_INVALID_GEOMETRY_ID).then(|| RawHit {
                 t: rh.ray.tfar[i],
                 u: rh.hit.u[i],
@@ -86,19 +94,39 @@ pub(super) fn intersect16(
     }
 }
 
+/// `rtcIntersect16` on `rh` for the lanes `valid` marks.
+///
+/// # Safety
+/// `rh` points to an `RTCRayHit16` whose active lanes hold rays Embree accepts
+/// (inactive lanes initialised), at the start of a writable, 64-byte aligned
+/// region of at least `size_of::<RayHit16Slot>()` bytes: the library may write
+/// past the header's struct (see `layout.rs`).
 #[cfg(embree3)]
-fn call_intersect16(scene: &Scene, valid: &Valid, rh: &mut ffi::RTCRayHit16, coherent: bool) {
+pub(super) unsafe fn raw_intersect16(
+    scene: &Scene,
+    valid: &Valid,
+    rh: *mut ffi::RTCRayHit16,
+    coherent: bool,
+) {
     let mut ctx = super::query::intersect_context(coherent);
-    // SAFETY: `scene` is committed and alive for the call; `valid` and `rh`
-    // are 64-byte aligned (checked above); every active lane holds a ray that
-    // passes Embree's `ray.valid()` with geomID/instID invalid, inactive lanes
-    // are zeroed and ignored; `ctx` is initialised as rtcInitIntersectContext
-    // would. Embree writes only into `rh`.
+    // SAFETY: `scene` is committed and alive for the call; `valid` is 64-byte
+    // aligned; `rh` as the caller guarantees; `ctx` is initialised as
+    // rtcInitIntersectContext would. Embree writes only into `*rh` and the
+    // room after it.
     unsafe { ffi::rtcIntersect16(valid.0.as_ptr(), scene.raw(), &mut ctx, rh) };
 }
 
+/// `rtcIntersect16` on `rh` for the lanes `valid` marks.
+///
+/// # Safety
+/// As for the Embree 3 version.
 #[cfg(embree4)]
-fn call_intersect16(scene: &Scene, valid: &Valid, rh: &mut ffi::RTCRayHit16, coherent: bool) {
+pub(super) unsafe fn raw_intersect16(
+    scene: &Scene,
+    valid: &Valid,
+    rh: *mut ffi::RTCRayHit16,
+    coherent: bool,
+) {
     let mut args = super::query::intersect_arguments(coherent);
     // SAFETY: as in the Embree 3 version, with `args` initialised as
     // rtcInitIntersectArguments would.

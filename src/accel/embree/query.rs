@@ -10,13 +10,13 @@
 //!   `RTCOccludedArguments` (inline `rtcInit*Arguments` rewritten here); the
 //!   coherent hint is a ray-query flag.
 //!
-//! How the Embree 4 path was verified: this machine has only Embree 3.13.5, so
-//! the Embree 4.2 headers shipped in the `embree4-sys` crate source were copied
-//! to a prefix and the crate was type-checked against them with
-//! `EMBREE_DIR=/tmp/e4 cargo check --lib --tests` (bindgen on the 4.x header,
-//! `cfg(embree4)`). It cannot be linked or run here; the tests run on Embree 3.
+//! Both paths are run by the whole test suite: Embree 3 on Debian 12's
+//! 3.13.5, Embree 4 on the 4.4 library of `tools/embree4-prefix.sh` (CI's
+//! second leg). The ray/hit buffers Embree writes into are `layout.rs`'s slots,
+//! which leave room for hit fields the header may not declare.
 
 use super::ffi;
+use super::layout::RayHitSlot;
 use super::scene::Scene;
 
 /// A ray as Embree takes it: `origin + t·dir` for `t` in `[tnear, tfar]`,
@@ -112,7 +112,7 @@ fn make_ray(q: &RayQuery) -> ffi::RTCRay {
 }
 
 #[inline]
-fn make_rayhit(q: &RayQuery) -> ffi::RTCRayHit {
+pub(super) fn make_rayhit(q: &RayQuery) -> ffi::RTCRayHit {
     // `..Default::default()`: configuration-dependent fields (instPrimID).
     #[allow(clippy::needless_update)]
     let hit = ffi::RTCHit {
@@ -168,14 +168,28 @@ pub(super) fn intersect1(scene: &Scene, q: &RayQuery, coherent: bool) -> Option<
     if !q.is_valid() {
         return None;
     }
+    let mut slot = RayHitSlot::new(make_rayhit(q));
+    // SAFETY: `slot` is a RayHitSlot holding a ray that passes Embree's
+    // `ray.valid()` (checked above) with geomID/instID invalid.
+    unsafe { raw_intersect1(scene, slot.as_mut_ptr(), coherent) };
+    read_hit(&slot.rh)
+}
+
+/// `rtcIntersect1` on `rh`.
+///
+/// # Safety
+/// `rh` points to an initialised `RTCRayHit` (a valid ray, geomID/instID
+/// invalid) at the start of a writable, 16-byte aligned region of at least
+/// `size_of::<RayHitSlot>()` bytes: the library may write past the header's
+/// struct (see `layout.rs`).
+#[cfg(embree3)]
+#[inline]
+pub(super) unsafe fn raw_intersect1(scene: &Scene, rh: *mut ffi::RTCRayHit, coherent: bool) {
     let mut ctx = intersect_context(coherent);
-    let mut rh = make_rayhit(q);
     // SAFETY: `scene` is committed and alive for the call; `ctx` is
-    // initialised as rtcInitIntersectContext would; `rh` is 16-byte aligned
-    // (checked above) with geomID/instID invalid, and passes Embree's
-    // `ray.valid()` (checked above). Embree writes only into `rh`.
-    unsafe { ffi::rtcIntersect1(scene.raw(), &mut ctx, &mut rh) };
-    read_hit(&rh)
+    // initialised as rtcInitIntersectContext would; `rh` as the caller
+    // guarantees. Embree writes only into `*rh` and the room after it.
+    unsafe { ffi::rtcIntersect1(scene.raw(), &mut ctx, rh) };
 }
 
 #[cfg(embree3)]
@@ -242,13 +256,26 @@ pub(super) fn intersect1(scene: &Scene, q: &RayQuery, coherent: bool) -> Option<
     if !q.is_valid() {
         return None;
     }
+    let mut slot = RayHitSlot::new(make_rayhit(q));
+    // SAFETY: `slot` is a RayHitSlot holding a ray that passes Embree's
+    // `ray.valid()` (checked above) with geomID/instID invalid.
+    unsafe { raw_intersect1(scene, slot.as_mut_ptr(), coherent) };
+    read_hit(&slot.rh)
+}
+
+/// `rtcIntersect1` on `rh`.
+///
+/// # Safety
+/// As for the Embree 3 version: `rh` starts a writable, 16-byte aligned region
+/// of at least `size_of::<RayHitSlot>()` bytes holding an initialised ray/hit.
+#[cfg(embree4)]
+#[inline]
+pub(super) unsafe fn raw_intersect1(scene: &Scene, rh: *mut ffi::RTCRayHit, coherent: bool) {
     let mut args = intersect_arguments(coherent);
-    let mut rh = make_rayhit(q);
     // SAFETY: `scene` is committed and alive for the call; `args` is
-    // initialised as rtcInitIntersectArguments would; `rh` is 16-byte aligned
-    // with geomID/instID invalid and passes Embree's `ray.valid()`. Embree writes only into `rh`.
-    unsafe { ffi::rtcIntersect1(scene.raw(), &mut rh, &mut args) };
-    read_hit(&rh)
+    // initialised as rtcInitIntersectArguments would; `rh` as the caller
+    // guarantees. Embree writes only into `*rh` and the room after it.
+    unsafe { ffi::rtcIntersect1(scene.raw(), rh, &mut args) };
 }
 
 #[cfg(embree4)]

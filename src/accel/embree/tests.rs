@@ -1,4 +1,4 @@
-//! Analytic tests of the Embree backend (run against the installed Embree 3).
+//! Analytic tests of the Embree backend (run on Embree 3 and on Embree 4).
 
 use super::*;
 use crate::geometry::{Sphere, TriangleMesh};

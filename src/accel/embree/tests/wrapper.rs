@@ -16,6 +16,20 @@ fn device_reports_the_version_the_build_script_chose() {
     assert_eq!(major, expected);
 }
 
+/// `EMBER_EXPECT_EMBREE=MAJOR.MINOR` (set by `.ci/run` for its Embree 4.4 leg):
+/// the library that runs is that version, so a leg cannot pass on the wrong
+/// Embree because `build.rs` fell back to another install.
+#[test]
+fn running_embree_is_the_one_asked_for() {
+    let Ok(want) = std::env::var("EMBER_EXPECT_EMBREE") else {
+        eprintln!("EMBER_EXPECT_EMBREE unset: any Embree will do");
+        return;
+    };
+    let v = Device::new().unwrap().version();
+    let got = format!("{}.{}", v / 10_000, v / 100 % 100);
+    assert_eq!(got, want, "Embree {v} runs, EMBER_EXPECT_EMBREE={want}");
+}
+
 #[test]
 fn config_with_nul_is_rejected_and_a_valid_one_accepted() {
     assert!(Device::with_config("threads=1\0verbose=3").is_err());
