@@ -1,4 +1,4 @@
-//! The classic recursive ray tracer (course 2019 hw1–hw3, 2022 hw2–hw4) for
+//! The classic ray tracer (course 2019 hw1–hw3, 2022 hw2–hw4) for
 //! cameras without a `<Renderer>`.
 //!
 //! At each hit, with `wo` towards the ray origin:
@@ -54,7 +54,10 @@ impl Whitted {
         }
     }
 
-    /// Radiance towards the origin of `ray`, which has been bounced `depth` times.
+    /// Radiance towards the origin of `ray`, which has been bounced `depth`
+    /// times: the ray's own hit, then its whole tree of specular branches,
+    /// traced depth first from an explicit stack (no recursion, so no depth
+    /// can overflow the thread's stack).
     fn trace(
         &self,
         ctx: &RenderContext<'_>,
@@ -62,6 +65,43 @@ impl Whitted {
         depth: u32,
         rng: &mut Rng,
         stats: &mut RenderStats,
+    ) -> Vec3 {
+        let mut tree = RayTree::default();
+        let l = self.shade(ctx, ray, depth, Vec3::ONE, rng, stats, &mut tree);
+        l + self.trace_tree(ctx, &mut tree, rng, stats)
+    }
+
+    /// Traces the branches waiting in `tree` (and those they add) and returns
+    /// the sum of their weighted radiance. The last branch pushed is traced
+    /// first, so the sample's stream is drawn in the order a recursive tracer
+    /// would draw it.
+    fn trace_tree(
+        &self,
+        ctx: &RenderContext<'_>,
+        tree: &mut RayTree,
+        rng: &mut Rng,
+        stats: &mut RenderStats,
+    ) -> Vec3 {
+        let mut l = Vec3::ZERO;
+        while let Some(b) = tree.stack.pop() {
+            l += self.shade(ctx, &b.ray, b.depth, b.throughput, rng, stats, tree);
+        }
+        l
+    }
+
+    /// `throughput` × the radiance that `ray` brings from its first hit
+    /// (emission, ambient and direct light, absorption); pushes the hit's
+    /// specular branches onto `tree`.
+    #[allow(clippy::too_many_arguments)]
+    fn shade(
+        &self,
+        ctx: &RenderContext<'_>,
+        ray: &Ray,
+        depth: u32,
+        throughput: Vec3,
+        rng: &mut Rng,
+        stats: &mut RenderStats,
+        tree: &mut RayTree,
     ) -> Vec3 {
         let mut ray = *ray;
         let mut skipped = 0;
@@ -73,7 +113,7 @@ impl Whitted {
                 ctx.accel.intersect(&ray)
             };
             let Some(hit) = hit else {
-                return self.miss(ctx, &ray, depth);
+                return throughput * self.miss(ctx, &ray, depth);
             };
             let surf = surface_at(ctx.scene, &ray, &hit);
             if depth == 0 && back_of_triangle(ctx.scene, &hit, &surf.si) {
@@ -90,7 +130,7 @@ impl Whitted {
         };
         let ray = &ray;
         if let Some(c) = surf.replace_all {
-            return c;
+            return throughput * c;
         }
         let mut l = local_light(ctx, &surf);
         direct_light(ctx, &surf, ray.time, rng, |shadow, c| {
@@ -99,12 +139,14 @@ impl Whitted {
                 l += c;
             }
         });
-        self.finish(ctx, ray, &hit, &surf, l, depth, rng, stats)
+        self.finish(ctx, ray, &hit, &surf, l, depth, throughput, rng, tree)
     }
 
-    /// Completes the radiance `l` gathered at a hit (emission, ambient and
-    /// direct light) with the specular branches, then applies Beer's law for
-    /// a ray that travelled inside a dielectric.
+    /// `throughput` × the radiance `l` gathered at a hit (emission, ambient
+    /// and direct light), attenuated by Beer's law for a ray that travelled
+    /// inside a dielectric; pushes the specular branches onto `tree` with
+    /// their share of the throughput (absorption included, since it scales
+    /// everything the branches bring too).
     #[allow(clippy::too_many_arguments)]
     fn finish(
         &self,
@@ -112,32 +154,32 @@ impl Whitted {
         ray: &Ray,
         hit: &Hit,
         surf: &Surface<'_>,
-        mut l: Vec3,
+        l: Vec3,
         depth: u32,
+        throughput: Vec3,
         rng: &mut Rng,
-        stats: &mut RenderStats,
+        tree: &mut RayTree,
     ) -> Vec3 {
         let scene = ctx.scene;
         let si = &surf.si;
         let eps = scene.shadow_ray_epsilon;
-        if depth < scene.max_recursion_depth {
-            let u = rng.next_2d();
-            for branch in surf.bsdf.specular_branches(si.wo, u) {
-                if branch.weight == Vec3::ZERO {
-                    continue;
-                }
-                let next = offset_ray(si.p, si.ng, branch.wi, eps, f32::INFINITY, ray.time);
-                l += branch.weight * self.trace(ctx, &next, depth + 1, rng, stats);
-            }
-        }
+        let mut throughput = throughput;
         if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
             let c = surf.material.absorption_coefficient;
             if c != Vec3::ZERO {
                 let d = hit.t * ray.dir.length();
-                l *= (-c * d).exp();
+                throughput *= (-c * d).exp();
             }
         }
-        l
+        if depth < scene.max_recursion_depth {
+            let u = rng.next_2d();
+            // Pushed in reverse: the first branch is traced (and draws) first.
+            for branch in surf.bsdf.specular_branches(si.wo, u).iter().rev() {
+                let next = offset_ray(si.p, si.ng, branch.wi, eps, f32::INFINITY, ray.time);
+                tree.push(next, depth + 1, throughput * branch.weight);
+            }
+        }
+        throughput * l
     }
 
     /// False when [`finish`](Self::finish) would return `l` unchanged (no
@@ -178,6 +220,50 @@ impl Whitted {
             return tex.eval(uv, Vec3::new(uv.x, uv.y, 0.0)) * n;
         }
         scene.background
+    }
+}
+
+/// Branches whose throughput (largest channel) is below this are not traced:
+/// they could change a pixel by at most this fraction of the radiance they
+/// would bring. At the course's depths (≤ 10 or so, mirrors and glass) no
+/// branch above it is lost; a glass box at depth 60 stays finite.
+pub const MIN_BRANCH_THROUGHPUT: f32 = 1e-4;
+
+/// Most specular branches one camera sample may trace; later ones are
+/// dropped, which bounds the work of a sample whatever the depth.
+pub const MAX_BRANCHES_PER_SAMPLE: u32 = 1 << 14;
+
+/// A specular branch waiting to be traced.
+struct Branch {
+    ray: Ray,
+    /// Bounces before this ray.
+    depth: u32,
+    /// Product of the branch weights and absorptions from the camera to this ray.
+    throughput: Vec3,
+}
+
+/// The pending branches of one camera sample's ray tree.
+#[derive(Default)]
+struct RayTree {
+    stack: Vec<Branch>,
+    /// Branches accepted so far (bounded by [`MAX_BRANCHES_PER_SAMPLE`]).
+    accepted: u32,
+}
+
+impl RayTree {
+    /// Queues a branch unless its throughput is negligible or the sample's
+    /// budget is spent.
+    fn push(&mut self, ray: Ray, depth: u32, throughput: Vec3) {
+        let weight = throughput.max_element();
+        if !(weight >= MIN_BRANCH_THROUGHPUT) || self.accepted >= MAX_BRANCHES_PER_SAMPLE {
+            return;
+        }
+        self.accepted += 1;
+        self.stack.push(Branch {
+            ray,
+            depth,
+            throughput,
+        });
     }
 }
 
@@ -372,7 +458,20 @@ impl Integrator for Whitted {
         }
         for (i, hit, surf) in &pending {
             let i = *i;
-            out[i] = self.finish(ctx, &rays[i], hit, surf, out[i], 0, &mut rngs[i], stats);
+            let mut tree = RayTree::default();
+            let rng = &mut rngs[i];
+            let l = self.finish(
+                ctx,
+                &rays[i],
+                hit,
+                surf,
+                out[i],
+                0,
+                Vec3::ONE,
+                rng,
+                &mut tree,
+            );
+            out[i] = l + self.trace_tree(ctx, &mut tree, rng, stats);
         }
     }
 }

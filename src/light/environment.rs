@@ -14,8 +14,9 @@ use crate::math::{Distribution2D, PI, luminance};
 use crate::texture::ImageData;
 use glam::{Vec2, Vec3};
 
-/// An environment light; radiances are the image's linear values × `scale`
-/// (8-bit images are divided by 255 first).
+/// An environment light; radiances are the image's texel values × `scale`.
+/// The scene loader folds the 1/255 of 8-bit images into `scale`
+/// (`scene::lights`), so it is applied exactly once.
 #[derive(Clone, Debug)]
 pub struct EnvironmentLight {
     width: usize,
@@ -34,12 +35,11 @@ impl EnvironmentLight {
         if width == 0 || height == 0 || image.texels.len() != width * height {
             return None;
         }
-        let k = if image.hdr { scale } else { scale / 255.0 };
         let texels: Vec<Vec3> = image
             .texels
             .iter()
             .map(|&t| {
-                let v = t * k;
+                let v = t * scale;
                 if v.is_finite() {
                     v.max(Vec3::ZERO)
                 } else {

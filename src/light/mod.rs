@@ -61,7 +61,8 @@ pub enum LightDesc {
         edge_v: Vec3,
         radiance: Vec3,
     },
-    /// An environment map at infinity; `scale` multiplies its texels.
+    /// An environment map at infinity; `scale` multiplies its texels as stored
+    /// (for an 8-bit image it includes the 1/255 that brings them to `[0, 1]`).
     Environment {
         image: Arc<ImageData>,
         mapping: EnvMapping,

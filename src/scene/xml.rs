@@ -53,31 +53,52 @@ pub struct Document {
     pub root: Node,
 }
 
-/// Maps byte offsets to line/column.
+/// Maps byte offsets to line/column in O(1) amortised time for offsets that
+/// grow along a line (the parser's order): the column of the last offset
+/// asked for is remembered, so a line of `n` elements costs O(n), not O(n²),
+/// characters counted.
 struct LineIndex<'a> {
     src: &'a str,
     starts: Vec<usize>,
+    /// The last offset located and its (0-based) character column.
+    last: Cell<(usize, usize)>,
+    /// Bytes scanned for columns so far (the cost the cache bounds; read by tests).
+    scanned: Cell<usize>,
 }
 
 impl<'a> LineIndex<'a> {
     fn new(src: &'a str) -> Self {
         let mut starts = vec![0];
         starts.extend(src.match_indices('\n').map(|(i, _)| i + 1));
-        LineIndex { src, starts }
+        LineIndex {
+            src,
+            starts,
+            last: Cell::new((0, 0)),
+            scanned: Cell::new(0),
+        }
     }
 
     fn pos(&self, offset: usize) -> Pos {
         let offset = offset.min(self.src.len());
         let line = self.starts.partition_point(|&s| s <= offset).max(1);
         let start = self.starts[line - 1];
-        let column = self
-            .src
-            .get(start..offset)
-            .map_or(offset - start, |s| s.chars().count())
-            + 1;
+        // Count from the last located offset when it lies on this line before `offset`.
+        let (last, last_column) = self.last.get();
+        let (from, base) = if last >= start && last <= offset {
+            (last, last_column)
+        } else {
+            (start, 0)
+        };
+        let column = base
+            + self
+                .src
+                .get(from..offset)
+                .map_or(offset - from, |s| s.chars().count());
+        self.last.set((offset, column));
+        self.scanned.set(self.scanned.get() + (offset - from));
         Pos {
             line: line as u32,
-            column: column as u32,
+            column: column as u32 + 1,
         }
     }
 }
@@ -462,6 +483,24 @@ mod tests {
             "{w:?}"
         );
         assert!(w[2].starts_with("t.xml:1:"), "{w:?}");
+    }
+
+    #[test]
+    fn locating_along_one_long_line_is_linear() {
+        let line: String = (0..2000).map(|_| "<Ä x=\"1\"/>").collect();
+        let lines = LineIndex::new(&line);
+        let offsets: Vec<usize> = line.match_indices('<').map(|(i, _)| i).collect();
+        for (k, &o) in offsets.iter().enumerate() {
+            let p = lines.pos(o);
+            assert_eq!((p.line, p.column), (1, 10 * k as u32 + 1));
+        }
+        // Each byte is scanned once, not once per element before it.
+        assert!(lines.scanned.get() <= line.len(), "{}", lines.scanned.get());
+        // Going back (an attribute before the last element) is still right.
+        assert_eq!(lines.pos(offsets[3] + 4).column, 34);
+        let two = LineIndex::new("ab\ncd");
+        assert_eq!(two.pos(4), Pos { line: 2, column: 2 });
+        assert_eq!(two.pos(1), Pos { line: 1, column: 2 });
     }
 
     #[test]
