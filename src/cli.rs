@@ -3,19 +3,75 @@
 //! Exit codes: 0 success, 1 bad input or failed check, 2 usage error (clap).
 //! No input may make Ember panic; a panic that slips through is reported as an
 //! internal error with exit code 101 by Rust itself, and is a bug.
+//!
+//! Output and log lines go through `say!` and `tell!`, which ignore write
+//! errors: a closed pipe (`ember render … | head -1`) must never end a render.
 
 use crate::accel::{self, Accel, Backend, Traversal};
 use crate::bsdf::SamplingStrategy;
 use crate::camera::{Camera, CameraDesc};
 use crate::compare;
+use crate::film::output::{self, OutputPolicy, OutputTarget};
 use crate::integrator::debug::{Debug, DebugMode};
 use crate::integrator::path::{PathOverrides, PathTracer, Roulette};
 use crate::integrator::whitted::Whitted;
 use crate::integrator::{Integrator, IntegratorDesc, PathTracingParams, RenderContext};
+use crate::memory;
 use crate::render::{self, RenderOptions};
+use crate::scene::MAX_SAMPLES;
 use crate::scene::{self, LoadOptions, LoadedScene, Scene};
 use clap::{Parser, Subcommand};
+use std::io::Write;
 use std::path::{Path, PathBuf};
+
+/// `println!` that ignores a closed or failing stdout.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `eprintln!` that ignores a closed or failing stderr.
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+/// Largest `--max-depth` that truncates paths; `u32::MAX` means never truncate.
+const MAX_DEPTH_FLAG: u32 = crate::integrator::path::MAX_BOUNCES;
+
+/// `--max-depth`: 0..=MAX_BOUNCES, or 4294967295 for "never truncate".
+fn parse_max_depth(s: &str) -> Result<u32, String> {
+    let d: u32 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("{s:?} is not a whole number"))?;
+    if d <= MAX_DEPTH_FLAG || d == u32::MAX {
+        Ok(d)
+    } else {
+        Err(format!(
+            "{d} is deeper than the path tracer's cap of {MAX_DEPTH_FLAG} bounces \
+             (use 4294967295 for paths that are never truncated)"
+        ))
+    }
+}
+
+/// A bound for `compare`: a finite number ≥ 0 (NaN would never fail).
+fn parse_bound(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && x >= 0.0 => Ok(x),
+        _ => Err(format!("{s:?} is not a finite number ≥ 0")),
+    }
+}
+
+/// `--rays`: at least one.
+fn parse_rays(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n > 0 => Ok(n),
+        _ => Err(format!("{s:?} is not a whole number ≥ 1")),
+    }
+}
 
 #[derive(Parser, Debug)]
 #[command(
@@ -36,21 +92,26 @@ pub enum Command {
         /// Treat warnings (unread elements or attributes) as errors.
         #[arg(long)]
         strict: bool,
+        #[command(flatten)]
+        output: OutputArgs,
     },
     /// Trace the same rays through every backend and compare the hits.
     Crosscheck {
         scene: PathBuf,
-        #[arg(long, default_value_t = 100_000)]
+        #[arg(long, default_value_t = 100_000, value_parser = parse_rays)]
         rays: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// Memory limit (e.g. 8G; default: 3/4 of the machine's memory).
+        #[arg(long, value_parser = memory::parse_size)]
+        max_memory: Option<u64>,
     },
     /// Measure traversal speed in Mrays/s (incoherent and camera rays).
     Bench {
         scene: PathBuf,
         #[arg(long, value_enum)]
         backend: Option<Backend>,
-        #[arg(long, default_value_t = 1_000_000)]
+        #[arg(long, default_value_t = 1_000_000, value_parser = parse_rays)]
         rays: usize,
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -59,6 +120,9 @@ pub enum Command {
         /// Embree traversal mode.
         #[arg(long, value_enum, default_value_t = Traversal::Fast)]
         traversal: Traversal,
+        /// Memory limit (e.g. 8G; default: 3/4 of the machine's memory).
+        #[arg(long, value_parser = memory::parse_size)]
+        max_memory: Option<u64>,
     },
     /// Render every camera of a scene (or one, with --camera).
     Render(RenderArgs),
@@ -69,10 +133,10 @@ pub enum Command {
         reference: PathBuf,
         #[arg(long, default_value_t = 16)]
         block: usize,
-        #[arg(long)]
+        #[arg(long, value_parser = parse_bound)]
         max_mre: Option<f64>,
         /// Fail when |lum_ratio − 1| exceeds this.
-        #[arg(long)]
+        #[arg(long, value_parser = parse_bound)]
         ratio_tol: Option<f64>,
         /// Write a false-colour difference image here (PNG).
         #[arg(long)]
@@ -94,8 +158,8 @@ pub struct RenderArgs {
     /// shared edge; `robust` is watertight and about 20 % slower.
     #[arg(long, value_enum, default_value_t = Traversal::Fast)]
     pub traversal: Traversal,
-    /// Samples per pixel (overrides the camera's NumSamples).
-    #[arg(long)]
+    /// Samples per pixel (overrides the camera's NumSamples), 1..=1048576.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
     pub spp: Option<u32>,
     /// Worker threads (default: all cores).
     #[arg(long)]
@@ -103,26 +167,29 @@ pub struct RenderArgs {
     /// Render only the camera with this id.
     #[arg(long)]
     pub camera: Option<String>,
-    /// Output folder (default: the current folder).
-    #[arg(long, default_value = ".")]
-    pub out: PathBuf,
+    #[command(flatten)]
+    pub output: OutputArgs,
+    /// Memory limit (e.g. 8G; default: 3/4 of the machine's memory).
+    #[arg(long, value_parser = memory::parse_size)]
+    pub max_memory: Option<u64>,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Scale the resolution (e.g. 0.25 for a quick preview).
     #[arg(long)]
     pub scale: Option<f32>,
-    /// Path tracer: maximum depth (bounces) instead of the scene's.
-    #[arg(long)]
+    /// Path tracer: maximum depth (bounces) instead of the scene's, at most
+    /// 1024, or 4294967295 for paths that are never truncated.
+    #[arg(long, value_parser = parse_max_depth)]
     pub max_depth: Option<u32>,
     /// Path tracer: force next-event estimation on.
-    #[arg(long, overrides_with = "no_nee")]
+    #[arg(long, conflicts_with = "no_nee")]
     pub nee: bool,
-    #[arg(long, overrides_with = "nee")]
+    #[arg(long)]
     pub no_nee: bool,
     /// Path tracer: force Russian roulette on.
-    #[arg(long, overrides_with = "no_rr")]
+    #[arg(long, conflicts_with = "no_rr")]
     pub rr: bool,
-    #[arg(long, overrides_with = "rr")]
+    #[arg(long)]
     pub no_rr: bool,
     /// Path tracer: direction sampling strategy.
     #[arg(long, value_enum)]
@@ -137,6 +204,32 @@ pub struct RenderArgs {
     /// Treat scene warnings as errors.
     #[arg(long)]
     pub strict: bool,
+}
+
+/// Where images go (`render`, and `check`, which verifies the same).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct OutputArgs {
+    /// Output folder: every image lands inside it (names that leave it keep
+    /// only their file name). Default: names relative to the current folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Without --out, allow absolute ImageNames (refused by default).
+    #[arg(long)]
+    pub allow_absolute_output: bool,
+}
+
+impl OutputArgs {
+    /// The output folder (`.` without `--out`).
+    pub fn out_dir(&self) -> &Path {
+        self.out.as_deref().unwrap_or(Path::new("."))
+    }
+
+    fn policy(&self) -> OutputPolicy<'_> {
+        OutputPolicy {
+            out_dir: self.out.as_deref(),
+            allow_absolute: self.allow_absolute_output,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -169,19 +262,37 @@ pub enum IntegratorArg {
 /// Runs the CLI with the process arguments; returns the exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
-    match run(cli) {
+    let code = match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            tell!("error: {e:#}");
             1
         }
-    }
+    };
+    // Temporaries of a failed write are removed where they fail; this is the
+    // last net before the process exits without running destructors.
+    output::remove_temporaries();
+    code
 }
 
 fn run(cli: Cli) -> anyhow::Result<i32> {
     match cli.command {
-        Command::Check { scene, strict } => check(&scene, strict),
-        Command::Crosscheck { scene, rays, seed } => crosscheck(&scene, rays, seed),
+        Command::Check {
+            scene,
+            strict,
+            output,
+        } => check(&scene, strict, &output),
+        Command::Crosscheck {
+            scene,
+            rays,
+            seed,
+            max_memory,
+        } => {
+            let need = memory::crosscheck_bytes(rays);
+            let limit = max_memory.unwrap_or_else(memory::default_limit);
+            memory::ensure_fits(format!("crosscheck --rays {rays}"), need, limit)?;
+            crosscheck(&scene, rays, seed)
+        }
         Command::Bench {
             scene,
             backend,
@@ -189,7 +300,13 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             seed,
             threads,
             traversal,
-        } => bench(&scene, backend, traversal, rays, seed, threads),
+            max_memory,
+        } => {
+            let need = memory::bench_bytes(rays);
+            let limit = max_memory.unwrap_or_else(memory::default_limit);
+            memory::ensure_fits(format!("bench --rays {rays}"), need, limit)?;
+            bench(&scene, backend, traversal, rays, seed, threads)
+        }
         Command::Render(args) => render(&args),
         Command::Compare {
             image,
@@ -220,7 +337,7 @@ fn compare_images(
     let a = compare::read_image(image).map_err(anyhow::Error::msg)?;
     let b = compare::read_image(reference).map_err(anyhow::Error::msg)?;
     let c = compare::compare(&a, &b, block).map_err(anyhow::Error::msg)?;
-    println!("{c}");
+    say!("{c}");
     if let Some(path) = diff {
         let rgb = compare::difference_image(&a, &b, 0.5);
         crate::film::output::write_png(path, a.width as u32, a.height as u32, &rgb)?;
@@ -234,15 +351,61 @@ fn compare_images(
 fn load_scene(path: &Path, strict: bool) -> anyhow::Result<LoadedScene> {
     let loaded = scene::load(path, &LoadOptions { strict })?;
     for w in &loaded.warnings {
-        eprintln!("warning: {w}");
+        tell!("warning: {w}");
     }
     Ok(loaded)
 }
 
-fn check(path: &Path, strict: bool) -> anyhow::Result<i32> {
+fn check(path: &Path, strict: bool, output: &OutputArgs) -> anyhow::Result<i32> {
     let loaded = load_scene(path, strict)?;
-    print!("{}", scene::summary(&loaded));
+    let cameras: Vec<&CameraDesc> = loaded.scene.cameras.iter().collect();
+    plan_outputs(path, &cameras, output, strict)?;
+    let _ = write!(std::io::stdout(), "{}", scene::summary(&loaded));
     Ok(0)
+}
+
+/// Where every camera's image goes, checked before anything is rendered:
+/// refused names, missing or unwritable folders, and two cameras writing the
+/// same file are errors; changed names are warnings (errors with `strict`).
+fn plan_outputs(
+    scene_path: &Path,
+    cameras: &[&CameraDesc],
+    output: &OutputArgs,
+    strict: bool,
+) -> anyhow::Result<Vec<OutputTarget>> {
+    let policy = output.policy();
+    let mut targets: Vec<OutputTarget> = Vec::with_capacity(cameras.len());
+    for camera in cameras {
+        let mut warnings = Vec::new();
+        let target = output::plan_output(&camera.image_name, &policy, &mut warnings)
+            .map_err(|e| anyhow::anyhow!("{}: Camera {}: {e}", scene_path.display(), camera.id))?;
+        for w in warnings {
+            anyhow::ensure!(
+                !strict,
+                "{}: Camera {}: {w}",
+                scene_path.display(),
+                camera.id
+            );
+            tell!(
+                "warning: {}: Camera {}: {w}",
+                scene_path.display(),
+                camera.id
+            );
+        }
+        for (other, earlier) in cameras.iter().zip(&targets) {
+            if let Some(f) = target.files.iter().find(|f| earlier.files.contains(f)) {
+                anyhow::bail!(
+                    "{}: cameras {} and {} both write {}",
+                    scene_path.display(),
+                    other.id,
+                    camera.id,
+                    f.display()
+                );
+            }
+        }
+        targets.push(target);
+    }
+    Ok(targets)
 }
 
 fn crosscheck(path: &Path, rays: usize, seed: u64) -> anyhow::Result<i32> {
@@ -264,9 +427,9 @@ fn crosscheck(path: &Path, rays: usize, seed: u64) -> anyhow::Result<i32> {
     let refs: Vec<&dyn Accel> = backends.iter().map(|b| b.as_ref()).collect();
     let report = accel::crosscheck::crosscheck(scene, &refs, brute.as_deref(), rays, seed);
     for agreement in &report.per_backend {
-        eprintln!("{agreement}");
+        tell!("{agreement}");
     }
-    println!("{report}");
+    say!("{report}");
     Ok(if report.within_tolerance() { 0 } else { 1 })
 }
 
@@ -295,9 +458,9 @@ fn bench(
     for b in backends {
         let start = std::time::Instant::now();
         let accel = build_accel(scene, Some(b), traversal)?;
-        eprintln!("built {b} in {:.3} s", start.elapsed().as_secs_f64());
+        tell!("built {b} in {:.3} s", start.elapsed().as_secs_f64());
         let report = pool.install(|| accel::bench::bench_rays(accel.as_ref(), &ray_set));
-        println!("{report}");
+        say!("{report}");
     }
     Ok(0)
 }
@@ -347,6 +510,28 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         "{}: the scene has no camera",
         args.scene.display()
     );
+    std::fs::create_dir_all(args.output.out_dir()).map_err(|e| {
+        anyhow::anyhow!(
+            "cannot create output folder {}: {e}",
+            args.output.out_dir().display()
+        )
+    })?;
+    let targets = plan_outputs(&args.scene, &cameras, &args.output, args.strict)?;
+    let limit = args.max_memory.unwrap_or_else(memory::default_limit);
+    let threads = args
+        .threads
+        .filter(|&n| n > 0)
+        .unwrap_or_else(rayon::current_num_threads);
+    for camera in &cameras {
+        let spp = args.spp.unwrap_or(camera.samples).max(1);
+        let need = memory::render_bytes(camera.width, camera.height, spp, threads);
+        let what = format!(
+            "Camera {} ({}×{}, {spp} spp)",
+            camera.id, camera.width, camera.height
+        );
+        memory::ensure_fits(what, need, limit)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", args.scene.display()))?;
+    }
     let accel = build_accel(scene, args.backend, args.traversal)?;
     let lights = render::scene_lights(scene);
     let ctx = RenderContext {
@@ -360,18 +545,17 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         spp: args.spp,
         ..Default::default()
     };
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| anyhow::anyhow!("cannot create output folder {}: {e}", args.out.display()))?;
-    for camera in cameras {
+    for (camera, target) in cameras.into_iter().zip(&targets) {
         let integrator = make_integrator(args, camera, scene.max_recursion_depth)?;
-        let image = render::render_camera(&ctx, camera, integrator.as_ref(), &options)?;
-        let written = image.write(&args.out)?;
-        println!("{}", image.summary());
+        let mut image = render::render_camera(&ctx, camera, integrator.as_ref(), &options)?;
+        image.name = target.name.clone();
+        let written = image.write(&target.dir)?;
+        say!("{}", image.summary());
         if let Some(w) = image.back_face_warning() {
-            eprintln!("warning: {w}");
+            tell!("warning: {w}");
         }
         for path in written {
-            println!("wrote {}", path.display());
+            say!("wrote {}", path.display());
         }
     }
     Ok(0)

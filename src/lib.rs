@@ -2,7 +2,7 @@
 //!
 //! Layers, with dependencies pointing one way:
 //! `math ← geometry ← {accel, texture, bsdf} ← {material, light} ← scene ←
-//! integrator ← render ← cli`.
+//! integrator ← render ← cli` (`memory`: estimates the commands check before allocating).
 
 // `unsafe` lives only in the Embree wrapper (`accel::embree`), which opts back in.
 #![deny(unsafe_code)]
@@ -19,6 +19,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod math;
+pub mod memory;
 pub mod render;
 pub mod scene;
 pub mod texture;

@@ -20,7 +20,7 @@ use crate::math::{Rng, is_finite3};
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -234,9 +234,11 @@ pub fn render_camera(
         tonemap: camera.tonemap,
     };
     if options.report {
-        eprintln!("{}", image.summary());
+        // A closed stderr must not end the render (issue 10).
+        let mut err = std::io::stderr();
+        let _ = writeln!(err, "{}", image.summary());
         if let Some(w) = image.back_face_warning() {
-            eprintln!("warning: {w}");
+            let _ = writeln!(err, "warning: {w}");
         }
     }
     Ok(image)

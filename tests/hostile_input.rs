@@ -122,3 +122,210 @@ fn white_png_environment_equals_exr_of_ones() {
     assert!((png - Vec3::ONE).abs().max_element() < 1e-6, "png {png}");
     assert!((exr - Vec3::ONE).abs().max_element() < 1e-6, "exr {exr}");
 }
+
+/// The shared scene with a second camera writing `second` (the first writes `first`).
+fn two_camera_scene(first: &str, second: &str) -> String {
+    let xml = scene_with("", ONE_MESH).replace("out.png", first);
+    let cam2 = r#"<Camera id="2"><Position>0 0 10</Position><Gaze>0 0 -1</Gaze><Up>0 1 0</Up>
+        <NearPlane>-1 1 -1 1</NearPlane><NearDistance>1</NearDistance>
+        <ImageResolution>8 6</ImageResolution><ImageName>SECOND</ImageName></Camera></Cameras>"#;
+    xml.replace("</Cameras>", &cam2.replace("SECOND", second))
+}
+
+fn stderr_of(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn a_closed_stdout_does_not_stop_the_render() {
+    let scene = write_scene(&two_camera_scene("a.png", "b.png"), &[]);
+    let dir = scene.parent().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_ember"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the read end before anything is printed: every stdout write fails.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(dir.join("a.png").is_file() && dir.join("b.png").is_file());
+}
+
+#[test]
+fn unknown_extension_writes_a_png_with_a_warning() {
+    let (out, dir) = render_xml(
+        &one_pixel_scene("", ONE_MESH).replace("out.png", "bunny.bpp"),
+        &[],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(dir.join("bunny.png").is_file(), "{}", text(&out));
+    assert!(!dir.join("bunny.bpp").exists());
+    let err = stderr_of(&out);
+    assert!(
+        err.contains("warning") && err.contains("bunny.bpp") && err.contains("Camera 1"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_missing_output_folder_is_refused_before_rendering_and_by_check() {
+    let xml = one_pixel_scene("", ONE_MESH).replace("out.png", "nope/x.png");
+    let (out, _) = render_xml(&xml, &[]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = stderr_of(&out);
+    assert!(err.contains("nope") && err.contains("Camera 1"), "{err}");
+    // Said once, not "does not exist: does not exist".
+    assert_eq!(err.matches("does not exist").count(), 1, "{err}");
+    assert!(
+        !String::from_utf8_lossy(&out.stdout).contains("rendered"),
+        "{}",
+        text(&out)
+    );
+    let scene = write_scene(&xml, &[]);
+    let dir = scene.parent().unwrap().to_str().unwrap().to_string();
+    let check = ember(&["check", scene.to_str().unwrap(), "--out", &dir]);
+    assert_eq!(check.status.code(), Some(1), "{}", text(&check));
+    assert!(stderr_of(&check).contains("nope"), "{}", text(&check));
+}
+
+#[test]
+fn image_names_cannot_leave_the_output_folder() {
+    let base = common::temp_dir();
+    let out_dir = base.join("a").join("b");
+    std::fs::create_dir_all(&out_dir).unwrap();
+    let xml = one_pixel_scene("", ONE_MESH).replace("out.png", "../../escape.png");
+    let scene = base.join("scene.xml");
+    std::fs::write(&scene, xml).unwrap();
+    let out = ember(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(out_dir.join("escape.png").is_file(), "{}", text(&out));
+    assert!(!base.join("escape.png").exists());
+    assert!(stderr_of(&out).contains("leaves --out"), "{}", text(&out));
+
+    // An absolute name: refused without --out unless allowed.
+    let target = base.join("abs.png");
+    let xml = one_pixel_scene("", ONE_MESH).replace("out.png", target.to_str().unwrap());
+    std::fs::write(&scene, xml).unwrap();
+    let out = ember(&["render", scene.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(stderr_of(&out).contains("absolute"), "{}", text(&out));
+    assert!(!target.exists());
+    let out = ember(&["render", scene.to_str().unwrap(), "--allow-absolute-output"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(target.is_file());
+}
+
+#[test]
+fn two_cameras_writing_the_same_file_are_refused() {
+    // b.exr writes b.png beside it, which the first camera names too.
+    let (out, dir) = render_xml(&two_camera_scene("b.png", "b.exr"), &[]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = stderr_of(&out);
+    assert!(
+        err.contains("cameras 1 and 2 both write") && err.contains("b.png"),
+        "{err}"
+    );
+    assert!(!dir.join("b.png").exists());
+}
+
+#[test]
+fn memory_hungry_commands_are_refused_with_the_figure_and_the_limit() {
+    let xml = scene_with("", ONE_MESH).replace(
+        "<ImageResolution>40 30</ImageResolution>",
+        "<ImageResolution>32768 32768</ImageResolution>",
+    );
+    let (out, _) = render_xml(&xml, &["--max-memory", "16G"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = stderr_of(&out);
+    assert!(
+        err.contains("64.0 GiB") && err.contains("16.0 GiB") && err.contains("Camera 1"),
+        "{err}"
+    );
+    let scene = write_scene(&scene_with("", ONE_MESH), &[]);
+    let scene = scene.to_str().unwrap();
+    let out = ember(&[
+        "crosscheck",
+        scene,
+        "--rays",
+        "100000000",
+        "--max-memory",
+        "1G",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(stderr_of(&out).contains("--max-memory"), "{}", text(&out));
+    // 10^11 rays exceed any machine's default limit.
+    let out = ember(&["bench", scene, "--rays", "100000000000"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(stderr_of(&out).contains("memory limit"), "{}", text(&out));
+}
+
+#[test]
+fn out_of_range_and_contradictory_flags_are_usage_errors() {
+    let scene = write_scene(&one_pixel_scene("", ONE_MESH), &[]);
+    let scene = scene.to_str().unwrap();
+    for (args, names) in [
+        (vec!["--spp", "1000000000"], "--spp"),
+        (vec!["--spp", "0"], "--spp"),
+        (vec!["--nee", "--no-nee"], "--no-nee"),
+        (vec!["--rr", "--no-rr"], "--no-rr"),
+        (vec!["--max-depth", "1000000"], "--max-depth"),
+        (vec!["--max-memory", "lots"], "--max-memory"),
+    ] {
+        let mut all = vec!["render", scene];
+        all.extend(&args);
+        let out = ember(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out));
+        assert!(stderr_of(&out).contains(names), "{args:?}: {}", text(&out));
+    }
+    let out = ember(&[
+        "render",
+        scene,
+        "--max-depth",
+        "4294967295",
+        "--integrator",
+        "path",
+        "--spp",
+        "1",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    for bad in ["nan", "inf", "-1"] {
+        let out = ember(&["compare", "a.png", "b.png", "--max-mre", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {}", text(&out));
+        let out = ember(&["compare", "a.png", "b.png", "--ratio-tol", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {}", text(&out));
+    }
+    for cmd in ["crosscheck", "bench"] {
+        let out = ember(&[cmd, scene, "--rays", "0"]);
+        assert_eq!(out.status.code(), Some(2), "{cmd}: {}", text(&out));
+    }
+}
+
+#[test]
+fn a_failed_companion_png_leaves_the_old_pair_intact() {
+    let dir = common::temp_dir();
+    std::fs::write(dir.join("x.exr"), b"old exr").unwrap();
+    std::fs::create_dir(dir.join("x.png")).unwrap();
+    let px = vec![Vec3::ONE; 4];
+    let err = ember::film::write_image(&dir, "x.exr", 2, 2, &px, None).unwrap_err();
+    assert!(err.to_string().contains("x.png"), "{err}");
+    assert_eq!(std::fs::read(dir.join("x.exr")).unwrap(), b"old exr");
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "temporaries left: {names:?}");
+    let live = ember::film::output::live_temporaries();
+    assert!(!live.iter().any(|p| p.starts_with(&dir)), "{live:?}");
+}

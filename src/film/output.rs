@@ -1,9 +1,18 @@
 //! Output files: 8-bit PNG, PPM and JPEG, linear float EXR and Radiance HDR.
 //!
 //! Every file is written whole or not at all: the bytes go to a hidden
-//! temporary file in the destination folder, which is renamed over the final
-//! name only after it was written and flushed. On any error the temporary file
-//! is removed and the destination is untouched.
+//! temporary file `.NAME.tmp-PID-N` in the destination folder, which is
+//! renamed over the final name only after it was written and flushed. The
+//! files of one image (an EXR and its PNG) are staged together: none is
+//! renamed before all are complete, so a failure leaves all the old files
+//! (no new EXR beside an old PNG). On any error the temporaries are removed;
+//! live temporaries are listed process-wide so that an interrupted process
+//! can remove them with [`remove_temporaries`].
+//!
+//! Where files go is decided before rendering by [`plan_output`]
+//! ([`OutputPolicy`]): names cannot escape `--out`, absolute names need
+//! consent, unknown extensions become PNG with a warning, and the folder must
+//! exist and be writable.
 //!
 //! What an `ImageName` produces (course 2019 hw5, 2022 hw5):
 //! - `name.png`: tonemapped with the camera's `<Tonemap>`, else the radiance
@@ -21,6 +30,7 @@ use glam::Vec3;
 use std::fs;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The tone mapping of the PNG that accompanies an HDR output when the camera gives none.
@@ -36,8 +46,12 @@ pub const DEFAULT_TONEMAP: Tonemap = Tonemap {
 pub enum OutputError {
     #[error("{}: unsupported output format (use .png, .ppm, .jpg, .exr or .hdr)", .0.display())]
     UnsupportedFormat(PathBuf),
-    #[error("{}: {source}", path.display())]
-    Io { path: PathBuf, source: io::Error },
+    // (`error`, not `source`: the message already includes it, and a source
+    // would make `{:#}` print it twice.)
+    #[error("{}: {error}", path.display())]
+    Io { path: PathBuf, error: io::Error },
+    #[error("{}: {message}", path.display())]
+    Refused { path: PathBuf, message: String },
     #[error("{}: {message}", path.display())]
     Encode { path: PathBuf, message: String },
     #[error("image buffer holds {got} pixels, {width}×{height} needs {want}", want = (*.width as usize) * (*.height as usize))]
@@ -73,9 +87,136 @@ impl OutputFormat {
     }
 }
 
+/// How image names map to files, decided by the command line.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OutputPolicy<'a> {
+    /// `--out`: every file lands inside this folder; names with folders that
+    /// leave it (absolute, `..`) keep only their file name, with a warning.
+    /// `None`: names are relative to the current folder.
+    pub out_dir: Option<&'a Path>,
+    /// Without `out_dir`, accept absolute image names (else refused).
+    pub allow_absolute: bool,
+}
+
+/// Where one image goes: its folder and main file name, and every file that
+/// writing it creates (the main file and a companion PNG for .exr/.hdr/.ppm).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutputTarget {
+    pub dir: PathBuf,
+    /// The main file's name inside `dir`, with a supported extension.
+    pub name: String,
+    pub files: Vec<PathBuf>,
+}
+
+/// Decides where `image_name` is written under `policy`, before anything is
+/// rendered: refuses names that would leave `--out` or are absolute without
+/// consent, replaces an unknown or missing extension by `.png`, and checks
+/// that the folder exists and accepts new files (by creating and removing a
+/// temporary file). Warnings for changed names go to `warnings`.
+pub fn plan_output(
+    image_name: &str,
+    policy: &OutputPolicy<'_>,
+    warnings: &mut Vec<String>,
+) -> Result<OutputTarget, OutputError> {
+    let refuse = |message: String| OutputError::Refused {
+        path: PathBuf::from(image_name),
+        message,
+    };
+    let name = Path::new(image_name);
+    let mut path = match policy.out_dir {
+        Some(out) if leaves_folder(name) => {
+            let file = name
+                .file_name()
+                .ok_or_else(|| refuse("an image name needs a file name".into()))?;
+            let inside = out.join(file);
+            warnings.push(format!(
+                "{image_name}: image name leaves --out {}; writing {} instead",
+                out.display(),
+                inside.display()
+            ));
+            inside
+        }
+        Some(out) => out.join(name),
+        None if name.is_absolute() && !policy.allow_absolute => {
+            return Err(refuse(
+                "absolute image name refused: render with --out DIR, or --allow-absolute-output"
+                    .into(),
+            ));
+        }
+        None => name.to_path_buf(),
+    };
+    if path.file_name().is_none() {
+        return Err(refuse("an image name needs a file name".into()));
+    }
+    let format = match OutputFormat::from_name(&path) {
+        Ok(f) => f,
+        Err(_) => {
+            let png = path.with_extension("png");
+            warnings.push(format!(
+                "{image_name}: unknown image format (use .png, .ppm, .jpg, .exr or .hdr); writing PNG {}",
+                png.display()
+            ));
+            path = png;
+            OutputFormat::Png
+        }
+    };
+    let mut files = vec![path.clone()];
+    if matches!(
+        format,
+        OutputFormat::Exr | OutputFormat::Hdr | OutputFormat::Ppm
+    ) {
+        files.push(path.with_extension("png"));
+    }
+    let dir = parent_folder(&path).to_path_buf();
+    check_folder(&dir, &path)?;
+    for f in &files {
+        if f.is_dir() {
+            return Err(OutputError::Refused {
+                path: f.clone(),
+                message: "a folder has this name".into(),
+            });
+        }
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    Ok(OutputTarget { dir, name, files })
+}
+
+/// True when `name` is absolute or climbs with `..` (it could leave a folder).
+fn leaves_folder(name: &Path) -> bool {
+    use std::path::Component;
+    name.components()
+        .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
+}
+
+/// Checks that `dir` is a folder where a file beside `path` can be created.
+fn check_folder(dir: &Path, path: &Path) -> Result<(), OutputError> {
+    let problem = match fs::metadata(dir) {
+        Err(_) => Some("output folder does not exist"),
+        Ok(m) if !m.is_dir() => Some("output folder is not a folder"),
+        Ok(_) => None,
+    };
+    if let Some(message) = problem {
+        return Err(OutputError::Refused {
+            path: dir.to_path_buf(),
+            message: message.into(),
+        });
+    }
+    let probe = Staged::new(temp_path(path), path);
+    fs::File::create_new(&probe.tmp).map_err(|error| OutputError::Io {
+        path: dir.to_path_buf(),
+        error,
+    })?;
+    Ok(())
+}
+
 /// Writes the image for `image_name` (resolved against `out_dir`; folders are not
 /// created) and returns the files written. `pixels` is linear radiance,
-/// row-major from the top-left, `width × height` of them.
+/// row-major from the top-left, `width × height` of them. All files of the
+/// image are staged first and renamed only when every one is complete: on an
+/// error none of the destinations has changed.
 pub fn write_image(
     out_dir: &Path,
     image_name: &str,
@@ -93,47 +234,60 @@ pub fn write_image(
     }
     let path = out_dir.join(image_name);
     let format = OutputFormat::from_name(&path)?;
-    let mut written = Vec::new();
-    match format {
-        OutputFormat::Png => {
-            write_png(&path, width, height, &to_ldr(pixels, tonemap))?;
-        }
+    let png = path.with_extension("png");
+    let staged = match format {
+        OutputFormat::Png => vec![stage_png(&path, width, height, &to_ldr(pixels, tonemap))?],
+        OutputFormat::Jpeg => vec![stage_jpeg(&path, width, height, &to_ldr(pixels, tonemap))?],
         OutputFormat::Ppm => {
             // The 2024 text asks for PNG files while its example names a .ppm:
             // write both, the same pixels.
             let ldr = to_ldr(pixels, tonemap);
-            write_ppm(&path, width, height, &ldr)?;
-            written.push(path.clone());
-            let png = path.with_extension("png");
-            write_png(&png, width, height, &ldr)?;
-            written.push(png);
-            return Ok(written);
-        }
-        OutputFormat::Jpeg => {
-            write_jpeg(&path, width, height, &to_ldr(pixels, tonemap))?;
+            let ppm = stage_ppm(&path, width, height, &ldr)?;
+            vec![ppm, stage_png(&png, width, height, &ldr)?]
         }
         OutputFormat::Exr | OutputFormat::Hdr => {
-            if format == OutputFormat::Exr {
-                write_exr(&path, width, height, pixels)?;
+            let hdr = if format == OutputFormat::Exr {
+                stage_exr(&path, width, height, pixels)?
             } else {
-                write_hdr(&path, width, height, pixels)?;
-            }
-            written.push(path.clone());
-            let png = path.with_extension("png");
+                stage_hdr(&path, width, height, pixels)?
+            };
             let tm = tonemap.unwrap_or(&DEFAULT_TONEMAP);
-            write_png(&png, width, height, &to_ldr(pixels, Some(tm)))?;
-            written.push(png);
-            return Ok(written);
+            vec![
+                hdr,
+                stage_png(&png, width, height, &to_ldr(pixels, Some(tm)))?,
+            ]
+        }
+    };
+    commit_all(staged)
+}
+
+/// Renames every staged file to its destination, after checking that none of
+/// the renames can fail for a reason known in advance (a folder in the way);
+/// returns the destinations.
+fn commit_all(staged: Vec<Staged>) -> Result<Vec<PathBuf>, OutputError> {
+    for s in &staged {
+        if s.dest.is_dir() {
+            return Err(OutputError::Io {
+                path: s.dest.clone(),
+                error: io::Error::new(io::ErrorKind::IsADirectory, "a folder has this name"),
+            });
         }
     }
-    written.push(path);
+    let mut written = Vec::with_capacity(staged.len());
+    for s in staged {
+        written.push(s.commit()?);
+    }
     Ok(written)
 }
 
 /// Writes 8-bit RGB (`width × height × 3` bytes, row-major) as a PNG, atomically.
 pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    stage_png(path, width, height, rgb)?.commit().map(drop)
+}
+
+fn stage_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<Staged, OutputError> {
     check_rgb_len(width, height, rgb)?;
-    atomic_write(path, |file| {
+    stage(path, |file| {
         let mut w = BufWriter::new(file);
         let encoder = image::codecs::png::PngEncoder::new(&mut w);
         image::ImageEncoder::write_image(
@@ -151,8 +305,12 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(),
 /// Writes 8-bit RGB (`width × height × 3` bytes, row-major) as a binary PPM
 /// (P6, maxval 255), atomically.
 pub fn write_ppm(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    stage_ppm(path, width, height, rgb)?.commit().map(drop)
+}
+
+fn stage_ppm(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<Staged, OutputError> {
     check_rgb_len(width, height, rgb)?;
-    atomic_write(path, |file| {
+    stage(path, |file| {
         let mut w = BufWriter::new(file);
         write!(w, "P6\n{width} {height}\n255\n").map_err(|e| e.to_string())?;
         w.write_all(rgb).map_err(|e| e.to_string())?;
@@ -162,8 +320,12 @@ pub fn write_ppm(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(),
 
 /// Writes 8-bit RGB as a JPEG (quality 95), atomically.
 pub fn write_jpeg(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError> {
+    stage_jpeg(path, width, height, rgb)?.commit().map(drop)
+}
+
+fn stage_jpeg(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<Staged, OutputError> {
     check_rgb_len(width, height, rgb)?;
-    atomic_write(path, |file| {
+    stage(path, |file| {
         let mut w = BufWriter::new(file);
         let encoder = image::codecs::jpeg::JpegEncoder::new_with_quality(&mut w, 95);
         image::ImageEncoder::write_image(
@@ -191,7 +353,11 @@ fn check_rgb_len(width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError>
 
 /// Writes linear RGB as a 32-bit float EXR (no clamping, no gamma), atomically.
 pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<(), OutputError> {
-    atomic_write_path(path, |tmp| {
+    stage_exr(path, width, height, pixels)?.commit().map(drop)
+}
+
+fn stage_exr(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<Staged, OutputError> {
+    stage_path(path, |tmp| {
         let w = width as usize;
         exr::prelude::write_rgb_file(tmp, w, height as usize, |x, y| {
             let p = pixels[y * w + x];
@@ -218,23 +384,29 @@ pub fn write_exr_half(
             f16::from_f32(x.clamp(-65504.0, 65504.0))
         }
     };
-    atomic_write_path(path, |tmp| {
+    stage_path(path, |tmp| {
         let w = width as usize;
         exr::prelude::write_rgb_file(tmp, w, height as usize, |x, y| {
             let p = pixels[y * w + x];
             (half(p.x), half(p.y), half(p.z))
         })
         .map_err(|e| e.to_string())
-    })
+    })?
+    .commit()
+    .map(drop)
 }
 
 /// Writes linear RGB as a Radiance `.hdr` (RGBE), atomically.
 pub fn write_hdr(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<(), OutputError> {
+    stage_hdr(path, width, height, pixels)?.commit().map(drop)
+}
+
+fn stage_hdr(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<Staged, OutputError> {
     let data: Vec<image::Rgb<f32>> = pixels
         .iter()
         .map(|p| image::Rgb(p.max(Vec3::ZERO).to_array()))
         .collect();
-    atomic_write(path, |file| {
+    stage(path, |file| {
         let mut w = BufWriter::new(file);
         image::codecs::hdr::HdrEncoder::new(&mut w)
             .encode(&data, width as usize, height as usize)
@@ -254,46 +426,196 @@ fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}-{n}", std::process::id()))
 }
 
-/// Creates a temporary file beside `path`, lets `write` fill it, then renames it to `path`.
-fn atomic_write(
+/// Temporary files written and not yet renamed or removed, process-wide.
+static LIVE_TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while holding the lock leaves the list itself intact.
+    LIVE_TEMPORARIES
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// Removes every temporary output file this process has created and not yet
+/// renamed (the `.NAME.tmp-PID-N` files), and returns how many it removed.
+/// For exit paths that skip destructors: a signal handler's cleanup (call it
+/// from the thread that handles the signal, not inside an async-signal
+/// handler: it takes a lock) or `std::process::exit`. Any write still in
+/// progress then fails cleanly, since its file is gone.
+pub fn remove_temporaries() -> usize {
+    remove_temporaries_where(|_| true)
+}
+
+/// [`remove_temporaries`] for the live files that `pick` selects.
+fn remove_temporaries_where(pick: impl Fn(&Path) -> bool) -> usize {
+    let picked: Vec<PathBuf> = {
+        let mut list = live();
+        let (picked, kept) = std::mem::take(&mut *list)
+            .into_iter()
+            .partition(|p| pick(p));
+        *list = kept;
+        picked
+    };
+    picked.iter().filter(|p| fs::remove_file(p).is_ok()).count()
+}
+
+/// The temporary files that are live now (for tests and diagnostics).
+pub fn live_temporaries() -> Vec<PathBuf> {
+    live().clone()
+}
+
+/// A complete file under a temporary name, waiting to be renamed to `dest`;
+/// dropped without [`commit`](Self::commit), it is removed.
+struct Staged {
+    tmp: PathBuf,
+    dest: PathBuf,
+}
+
+impl Staged {
+    /// Registers `tmp` as live before anything creates it.
+    fn new(tmp: PathBuf, dest: &Path) -> Self {
+        live().push(tmp.clone());
+        Staged {
+            tmp,
+            dest: dest.to_path_buf(),
+        }
+    }
+
+    /// Renames the file to its destination.
+    fn commit(self) -> Result<PathBuf, OutputError> {
+        fs::rename(&self.tmp, &self.dest).map_err(|error| OutputError::Io {
+            path: self.dest.clone(),
+            error,
+        })?;
+        forget(&self.tmp);
+        Ok(self.dest.clone())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        // After a commit the name is no longer live and this does nothing.
+        if forget(&self.tmp) {
+            let _ = fs::remove_file(&self.tmp);
+        }
+    }
+}
+
+/// Takes `tmp` off the live list; false when it was not on it.
+fn forget(tmp: &Path) -> bool {
+    let mut list = live();
+    match list.iter().position(|p| p == tmp) {
+        Some(i) => {
+            list.swap_remove(i);
+            true
+        }
+        None => false,
+    }
+}
+
+/// Creates a temporary file beside `path` and lets `write` fill it.
+fn stage(
     path: &Path,
     write: impl FnOnce(&mut fs::File) -> Result<(), String>,
-) -> Result<(), OutputError> {
-    atomic_write_path(path, |tmp| {
+) -> Result<Staged, OutputError> {
+    stage_path(path, |tmp| {
         let mut file = fs::File::create_new(tmp).map_err(|e| e.to_string())?;
         write(&mut file)?;
         file.sync_all().map_err(|e| e.to_string())
     })
 }
 
-/// Lets `write` create and fill the temporary file at the given path, then renames it.
-fn atomic_write_path(
+/// Lets `write` create and fill the temporary file at the given path.
+fn stage_path(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<(), OutputError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
+) -> Result<Staged, OutputError> {
+    let dir = parent_folder(path);
     if !dir.is_dir() {
-        return Err(OutputError::Io {
+        return Err(OutputError::Refused {
             path: path.to_path_buf(),
-            source: io::Error::new(io::ErrorKind::NotFound, "output folder does not exist"),
+            message: "output folder does not exist".into(),
         });
     }
-    let tmp = temp_path(path);
-    let result = write(&tmp).map_err(|message| OutputError::Encode {
+    let staged = Staged::new(temp_path(path), path);
+    write(&staged.tmp).map_err(|message| OutputError::Encode {
         path: path.to_path_buf(),
         message,
-    });
-    let result = result.and_then(|()| {
-        fs::rename(&tmp, path).map_err(|source| OutputError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
-    });
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+    })?;
+    Ok(staged)
+}
+
+/// The folder a file goes to (`.` for a bare name).
+fn parent_folder(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     }
-    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("ember-output-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn files_in(dir: &Path) -> usize {
+        fs::read_dir(dir).unwrap().count()
+    }
+
+    #[test]
+    fn a_failing_second_file_removes_the_first_one_staged() {
+        let dir = scratch("pair");
+        fs::write(dir.join("a.exr"), "old").unwrap();
+        let first = stage(&dir.join("a.exr"), |f| {
+            f.write_all(b"new").map_err(|e| e.to_string())
+        });
+        let first = first.unwrap();
+        assert_eq!(files_in(&dir), 2, "the staged temporary exists");
+        let second = stage(&dir.join("a.png"), |_| Err("disk full".into()));
+        assert!(second.is_err());
+        drop(first); // what `write_image`'s `?` does
+        assert_eq!(fs::read(dir.join("a.exr")).unwrap(), b"old");
+        assert_eq!(files_in(&dir), 1);
+    }
+
+    #[test]
+    fn remove_temporaries_deletes_live_files_and_the_write_then_fails_cleanly() {
+        let dir = scratch("interrupt");
+        let staged = stage(&dir.join("b.png"), |_| Ok(())).unwrap();
+        assert!(staged.tmp.exists());
+        assert!(live_temporaries().contains(&staged.tmp));
+        // (Only this test's folder: other tests write files in parallel.)
+        assert_eq!(remove_temporaries_where(|p| p.starts_with(&dir)), 1);
+        assert!(!staged.tmp.exists());
+        assert!(staged.commit().is_err());
+        assert_eq!(files_in(&dir), 0);
+    }
+
+    #[test]
+    fn planning_changes_names_only_with_a_warning() {
+        let dir = scratch("plan");
+        let policy = OutputPolicy {
+            out_dir: Some(&dir),
+            allow_absolute: false,
+        };
+        let mut w = Vec::new();
+        let t = plan_output("x.exr", &policy, &mut w).unwrap();
+        assert_eq!((t.name.as_str(), t.files.len(), w.len()), ("x.exr", 2, 0));
+        let t = plan_output("/etc/bunny", &policy, &mut w).unwrap();
+        assert_eq!(
+            (t.dir.as_path(), t.name.as_str()),
+            (dir.as_path(), "bunny.png")
+        );
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(plan_output("..", &policy, &mut w).is_err());
+        let none = OutputPolicy::default();
+        assert!(plan_output("/tmp/x.png", &none, &mut w).is_err());
+        assert_eq!(files_in(&dir), 0, "the writability probe is removed");
+    }
 }

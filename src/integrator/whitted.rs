@@ -255,7 +255,9 @@ impl RayTree {
     /// budget is spent.
     fn push(&mut self, ray: Ray, depth: u32, throughput: Vec3) {
         let weight = throughput.max_element();
-        if !(weight >= MIN_BRANCH_THROUGHPUT) || self.accepted >= MAX_BRANCHES_PER_SAMPLE {
+        // (A NaN weight is dropped too.)
+        let negligible = weight.is_nan() || weight < MIN_BRANCH_THROUGHPUT;
+        if negligible || self.accepted >= MAX_BRANCHES_PER_SAMPLE {
             return;
         }
         self.accepted += 1;

@@ -35,6 +35,7 @@ mod validate;
 pub mod xml;
 
 pub use build::{DEFAULT_INTERSECTION_EPSILON, DEFAULT_MAX_DEPTH, DEFAULT_SHADOW_EPSILON};
+pub use camera::MAX_SAMPLES;
 pub use error::{SceneError, Warning};
 pub use load::{LoadOptions, LoadedScene, load, load_str};
 pub use summary::summary;
