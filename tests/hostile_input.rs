@@ -329,3 +329,67 @@ fn a_failed_companion_png_leaves_the_old_pair_intact() {
     let live = ember::film::output::live_temporaries();
     assert!(!live.iter().any(|p| p.starts_with(&dir)), "{live:?}");
 }
+
+/// The loader's warnings for `xml` written with `files`, as text.
+fn warnings_of(xml: &str, files: &[(&str, &[u8])]) -> Vec<String> {
+    let loaded = load(&write_scene(xml, files), &LoadOptions::default()).unwrap();
+    loaded.warnings.iter().map(|w| w.to_string()).collect()
+}
+
+#[test]
+fn bad_environment_texels_are_reported() {
+    let dir = common::temp_dir();
+    let texels = [Vec3::ONE, Vec3::NAN, Vec3::splat(-1.0), Vec3::INFINITY];
+    write_exr(&dir.join("env.exr"), 2, 2, &texels).unwrap();
+    let bytes = std::fs::read(dir.join("env.exr")).unwrap();
+    let w = warnings_of(&env_scene("env.exr"), &[("env.exr", &bytes)]);
+    let hit = w
+        .iter()
+        .find(|w| w.contains("3 texel(s)") && w.contains("env.exr"));
+    assert!(hit.is_some_and(|w| w.contains("scene.xml:")), "{w:?}");
+}
+
+#[test]
+fn a_truncated_jpeg_texture_is_reported() {
+    let dir = common::temp_dir();
+    let rgb: Vec<u8> = (0..64 * 64 * 3).map(|i| (i * 7 % 251) as u8).collect();
+    ember::film::output::write_jpeg(&dir.join("t.jpg"), 64, 64, &rgb).unwrap();
+    let whole = std::fs::read(dir.join("t.jpg")).unwrap();
+    let textures = r#"<Textures><Images><Image id="1">t.jpg</Image></Images>
+        <TextureMap id="1" type="image"><ImageId>1</ImageId><DecalMode>replace_kd</DecalMode></TextureMap></Textures>"#;
+    let objects = r#"<Mesh id="1"><Material>1</Material><Textures>1</Textures><Faces>1 2 3 1 3 4</Faces></Mesh>"#;
+    let xml = scene_with(textures, objects);
+    let ok = warnings_of(&xml, &[("t.jpg", &whole)]);
+    assert!(!ok.iter().any(|w| w.contains("truncated")), "{ok:?}");
+    let cut = &whole[..whole.len() * 2 / 3];
+    let w = warnings_of(&xml, &[("t.jpg", cut)]);
+    assert!(
+        w.iter()
+            .any(|w| w.contains("t.jpg") && w.contains("truncated")),
+        "{w:?}"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn an_image_that_is_a_folder_or_a_fifo_is_not_called_missing() {
+    let textures = r#"<Textures><Images><Image id="1">img.png</Image></Images></Textures>"#;
+    let scene = write_scene(&scene_with(textures, ONE_MESH), &[]);
+    let img = scene.parent().unwrap().join("img.png");
+    std::fs::create_dir(&img).unwrap();
+    let e = load(&scene, &LoadOptions::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("is a folder") && e.contains("Image 1"), "{e}");
+    std::fs::remove_dir(&img).unwrap();
+    let made = Command::new("mkfifo").arg(&img).status();
+    if made.is_ok_and(|s| s.success()) {
+        // Only the metadata is looked at: opening a FIFO would block.
+        let e = load(&scene, &LoadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    } else {
+        println!("skipped the FIFO case: mkfifo is not available");
+    }
+}

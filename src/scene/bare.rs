@@ -23,8 +23,8 @@ pub fn load_bare(path: &Path) -> Result<LoadedScene, SceneError> {
         location: whole_file(path),
         message: m,
     };
-    if !path.is_file() {
-        return Err(err("file not found".into()));
+    if let Some(problem) = super::read::not_a_file(path) {
+        return Err(err(format!("file {problem}")));
     }
     let ext = path
         .extension()

@@ -5,6 +5,9 @@
 //! first layer that has R, G and B). Images larger than [`MAX_IMAGE_SIDE`] per
 //! side are refused.
 
+use super::error::SceneError;
+use super::read::Ctx;
+use super::xml::Node;
 use crate::texture::ImageData;
 use glam::Vec3;
 use std::collections::HashMap;
@@ -33,6 +36,33 @@ impl ImageCache {
         Ok(img)
     }
 
+    /// Like [`get`](Self::get), for the scene builders: errors are located at
+    /// `node`, and a warning (at `node`, once per file) flags a JPEG that
+    /// seems truncated, which the decoder would otherwise fill with grey in
+    /// silence.
+    pub fn load(
+        &mut self,
+        ctx: &mut Ctx<'_>,
+        node: &Node,
+        path: &Path,
+    ) -> Result<Arc<ImageData>, SceneError> {
+        let first = !self
+            .map
+            .contains_key(&path.canonicalize().unwrap_or_else(|_| path.to_path_buf()));
+        let img = self.get(path).map_err(|m| ctx.err_at(node, m))?;
+        if first && looks_truncated_jpeg(path) {
+            ctx.warn(
+                node.text_pos,
+                format!(
+                    "{}: JPEG {} has no end-of-image marker (truncated?); missing parts decode as grey",
+                    node.full_label(),
+                    path.display()
+                ),
+            );
+        }
+        Ok(img)
+    }
+
     /// Number of distinct files decoded.
     pub fn len(&self) -> usize {
         self.map.len()
@@ -45,8 +75,8 @@ impl ImageCache {
 
 /// Decodes one image file, choosing the decoder by extension.
 pub fn decode(path: &Path) -> Result<ImageData, String> {
-    if !path.is_file() {
-        return Err(format!("image file {} not found", path.display()));
+    if let Some(problem) = super::read::not_a_file(path) {
+        return Err(format!("image file {} {problem}", path.display()));
     }
     let ext = path
         .extension()
@@ -58,6 +88,26 @@ pub fn decode(path: &Path) -> Result<ImageData, String> {
     } else {
         decode_with_image(path)
     }
+}
+
+/// True for a `.jpg`/`.jpeg` file whose last bytes (after trailing zero or
+/// whitespace padding) are not the end-of-image marker `FF D9`.
+fn looks_truncated_jpeg(path: &Path) -> bool {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(ext.as_deref(), Some("jpg" | "jpeg")) {
+        return false;
+    }
+    let Ok(bytes) = std::fs::read(path) else {
+        return false;
+    };
+    let end = bytes
+        .iter()
+        .rposition(|&b| !matches!(b, 0 | b' ' | b'\n' | b'\r' | b'\t'))
+        .map_or(0, |i| i + 1);
+    !bytes[..end].ends_with(&[0xFF, 0xD9])
 }
 
 fn check_size(path: &Path, w: u32, h: u32) -> Result<(), String> {

@@ -178,8 +178,23 @@ fn environment(
     } else {
         let name = ctx.req(node, "EnvMapName")?;
         let path = ctx.existing_file(name.text_pos, &node.label(), name.text())?;
-        cache.get(&path).map_err(|m| ctx.err_at(name, m))?
+        cache.load(ctx, name, &path)?
     };
+    let bad = image
+        .texels
+        .iter()
+        .filter(|t| !t.is_finite() || t.min_element() < 0.0)
+        .count();
+    if bad > 0 {
+        ctx.warn(
+            node.pos,
+            format!(
+                "{}: {bad} texel(s) of {} are NaN, infinite or negative; they emit nothing",
+                node.label(),
+                image.path.display()
+            ),
+        );
+    }
     // 8-bit environment maps are brought to [0, 1]; float maps are radiance as stored.
     let scale = if image.hdr { 1.0 } else { 1.0 / 255.0 };
     let scale = scale * ctx.opt_f32(node, "Scale")?.unwrap_or(1.0);

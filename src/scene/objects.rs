@@ -29,7 +29,7 @@ use super::mesh::{VertexPool, read_faces};
 use super::read::{Ctx, Result};
 use super::textures::TextureTable;
 use super::transform::Transforms;
-use super::xml::{Node, tokens};
+use super::xml::{Node, Pos, tokens};
 use crate::geometry::{Instance, Shape, Sphere, TriangleMesh};
 use crate::texture::TextureKind;
 use glam::{Affine3A, Vec3};
@@ -76,11 +76,14 @@ pub fn read_objects(ctx: &mut Ctx<'_>, scene: &Node, inp: &ObjectInputs<'_>) -> 
     let mut meshes: HashMap<String, Resolved> = HashMap::new();
     let mut instance_nodes: HashMap<String, usize> = HashMap::new();
     let mut pending: Vec<(usize, usize)> = Vec::new(); // (slot, child index)
+    let mut seen: HashMap<(&str, &str), Pos> = HashMap::new();
     for (ci, node) in list.children.iter().enumerate() {
+        check_unique(ctx, node, &mut seen)?;
         match node.name.as_str() {
             "Mesh" | "LightMesh" | "Triangle" | "Sphere" | "LightSphere" => {
                 node.mark();
                 let (obj, res) = read_object(ctx, node, inp, &mut set)?;
+                check_placement(ctx, node, &obj.instance)?;
                 if matches!(node.name.as_str(), "Mesh" | "LightMesh") {
                     let id = node.id().unwrap_or_default().to_string();
                     // A Mesh id wins over a LightMesh id when both exist.
@@ -115,7 +118,9 @@ pub fn read_objects(ctx: &mut Ctx<'_>, scene: &Node, inp: &ObjectInputs<'_>) -> 
             &mut visiting,
         )?;
         let node = &list.children[ci];
-        slots[slot] = Some(make_object(node, &res, motion(ctx, node)?));
+        let obj = make_object(node, &res, motion(ctx, node)?);
+        check_placement(ctx, node, &obj.instance)?;
+        slots[slot] = Some(obj);
     }
     set.objects = slots.into_iter().flatten().collect();
     Ok(set)
@@ -206,6 +211,49 @@ fn make_object(node: &Node, r: &Resolved, motion: Vec3) -> Object {
         emission: r.emission,
         flat_shading: r.flat,
     }
+}
+
+/// Refuses a second object of the same kind with the same id (as materials
+/// and textures are refused): references by id would be ambiguous.
+fn check_unique<'a>(
+    ctx: &Ctx<'_>,
+    node: &'a Node,
+    seen: &mut HashMap<(&'a str, &'a str), Pos>,
+) -> Result<()> {
+    let Some(id) = node.attrs.iter().find(|a| a.name == "id") else {
+        return Ok(());
+    };
+    let key = (node.name.as_str(), id.value.trim());
+    if let Some(first) = seen.insert(key, node.pos) {
+        return Err(ctx.err(
+            node.pos,
+            format!("duplicate {} (first at line {})", node.label(), first.line),
+        ));
+    }
+    Ok(())
+}
+
+/// Refuses, at the object's `<Transformations>` (else the object), a placement
+/// the renderer cannot use: not finite, or not invertible in `f32` at the start
+/// or end of the shutter (a `Scaling` of 1e30 or 1e-30). The same test as the
+/// acceleration structures', so `check` refuses what `render` would.
+fn check_placement(ctx: &Ctx<'_>, node: &Node, inst: &Instance) -> Result<()> {
+    let usable = |m: Affine3A| {
+        let det = m.matrix3.determinant();
+        m.is_finite() && det.is_finite() && det != 0.0 && m.inverse().is_finite()
+    };
+    if inst.motion.is_finite() && usable(inst.transform_at(0.0)) && usable(inst.transform_at(1.0)) {
+        return Ok(());
+    }
+    let pos = node.find("Transformations").map_or(node.pos, |t| t.pos);
+    Err(ctx.err(
+        pos,
+        format!(
+            "{}: its transformation is not finite and invertible in single precision \
+             (a scale too large or too small?)",
+            node.label()
+        ),
+    ))
 }
 
 fn transform(ctx: &Ctx<'_>, node: &Node, inp: &ObjectInputs<'_>) -> Result<Affine3A> {

@@ -201,8 +201,15 @@ pub fn parse(bytes: &[u8]) -> Result<PlyMesh, String> {
         }
     }
     let n = mesh.positions.len();
-    if let Some(bad) = mesh.triangles.iter().flatten().find(|&&i| i as usize >= n) {
-        return Err(format!("face index {bad} out of range ({n} vertices)"));
+    let out_of_range = mesh
+        .triangles
+        .iter()
+        .enumerate()
+        .find_map(|(k, t)| t.iter().find(|&&i| i as usize >= n).map(|&i| (k, i)));
+    if let Some((k, bad)) = out_of_range {
+        return Err(format!(
+            "element face: triangle {k} has vertex index {bad}, out of range ({n} vertices)"
+        ));
     }
     Ok(mesh)
 }

@@ -168,8 +168,21 @@ impl<'d> Ctx<'d> {
         } else if alt.is_file() {
             Ok(alt)
         } else {
-            Err(self.err(pos, format!("{what}: file {} not found", p.display())))
+            let problem = not_a_file(&p).unwrap_or("not found");
+            Err(self.err(pos, format!("{what}: file {} {problem}", p.display())))
         }
+    }
+}
+
+/// Why `p` cannot be read as an asset file, or `None` for a regular file.
+/// Looks at the metadata only: a FIFO is never opened (which would block).
+pub fn not_a_file(p: &Path) -> Option<&'static str> {
+    match std::fs::metadata(p) {
+        Ok(m) if m.is_file() => None,
+        Ok(m) if m.is_dir() => Some("is a folder, not a file"),
+        Ok(_) => Some("is not a regular file (a FIFO, socket or device)"),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some("not found"),
+        Err(_) => Some("cannot be read (permission denied?)"),
     }
 }
 

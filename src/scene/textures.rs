@@ -59,7 +59,7 @@ impl TextureTable {
                         .ok_or_else(|| ctx.err(img.pos, "<Image> without id"))?
                         .to_string();
                     let path = ctx.existing_file(img.text_pos, &img.label(), img.text())?;
-                    let data = cache.get(&path).map_err(|m| ctx.err_at(img, m))?;
+                    let data = cache.load(ctx, img, &path)?;
                     if t.images.insert(id, data).is_some() {
                         return Err(ctx.err(img.pos, format!("duplicate {}", img.label())));
                     }
@@ -90,7 +90,7 @@ impl TextureTable {
         }
         if let Some(bg) = scene.child("BackgroundTexture") {
             let path = ctx.existing_file(bg.text_pos, "BackgroundTexture", bg.text())?;
-            let image = cache.get(&path).map_err(|m| ctx.err_at(bg, m))?;
+            let image = cache.load(ctx, bg, &path)?;
             let normalizer = if image.hdr { 1.0 } else { 255.0 };
             t.background = Some(t.textures.len() as u32);
             t.textures.push(Texture {
@@ -193,7 +193,7 @@ fn old_form(ctx: &mut Ctx<'_>, node: &Node, cache: &mut ImageCache) -> Result<Ve
         "checkerboard" => (checker(ctx, node, "ScalingFactor")?, 1.0),
         _ => {
             let path = ctx.existing_file(name_node.text_pos, &node.label(), name)?;
-            let image = cache.get(&path).map_err(|m| ctx.err_at(name_node, m))?;
+            let image = cache.load(ctx, name_node, &path)?;
             let wrap = match &appearance {
                 None => Wrap::Repeat,
                 Some((a, pos)) => match a.as_str() {

@@ -67,7 +67,7 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
         if !m.is_finite() || !o.instance.motion.is_finite() {
             return Err(format!("{}: non-finite transformation", o.name));
         }
-        if m.matrix3.determinant().abs() < 1e-30 {
+        if m.matrix3.determinant().abs() < 1e-30 || !m.inverse().is_finite() {
             return Err(format!("{}: singular transformation", o.name));
         }
         if o.emission.is_some_and(|e| !e.is_finite()) {

@@ -1,4 +1,4 @@
-<!-- expect: face index 5 out of range -->
+<!-- expect: triangle 0 has vertex index 5, out of range -->
 <Scene>
     <Cameras>
         <Camera id="1">
