@@ -175,6 +175,9 @@ impl Whitted {
             let u = rng.next_2d();
             // Pushed in reverse: the first branch is traced (and draws) first.
             for branch in surf.bsdf.specular_branches(si.wo, u).iter().rev() {
+                if branch.weight == Vec3::ZERO {
+                    continue;
+                }
                 let next = offset_ray(si.p, si.ng, branch.wi, eps, f32::INFINITY, ray.time);
                 tree.push(next, depth + 1, throughput * branch.weight);
             }
@@ -223,11 +226,17 @@ impl Whitted {
     }
 }
 
-/// Branches whose throughput (largest channel) is below this are not traced:
-/// they could change a pixel by at most this fraction of the radiance they
-/// would bring. At the course's depths (≤ 10 or so, mirrors and glass) no
-/// branch above it is lost; a glass box at depth 60 stays finite.
+/// Branches deeper than [`EXACT_DEPTH`] whose throughput (largest channel) is
+/// below this are not traced: each could change its pixel by at most this
+/// fraction of the radiance it would bring. With the per-sample budget, this
+/// keeps a glass box at depth 60 finite.
 pub const MIN_BRANCH_THROUGHPUT: f32 = 1e-4;
+
+/// Up to this many bounces every branch with a non-zero weight is traced (at
+/// most 2^(EXACT_DEPTH+1) rays per sample). Pruning shallower branches would
+/// shift the random numbers their siblings draw, and so the noise of the
+/// course's scenes (MaxRecursionDepth ≤ 6), which this keeps bit-identical.
+pub const EXACT_DEPTH: u32 = 8;
 
 /// Most specular branches one camera sample may trace; later ones are
 /// dropped, which bounds the work of a sample whatever the depth.
@@ -251,12 +260,13 @@ struct RayTree {
 }
 
 impl RayTree {
-    /// Queues a branch unless its throughput is negligible or the sample's
-    /// budget is spent.
+    /// Queues a branch unless, past [`EXACT_DEPTH`], its throughput is
+    /// negligible, or the sample's budget is spent.
     fn push(&mut self, ray: Ray, depth: u32, throughput: Vec3) {
         let weight = throughput.max_element();
         // (A NaN weight is dropped too.)
-        let negligible = weight.is_nan() || weight < MIN_BRANCH_THROUGHPUT;
+        let negligible =
+            depth > EXACT_DEPTH && (weight.is_nan() || weight < MIN_BRANCH_THROUGHPUT);
         if negligible || self.accepted >= MAX_BRANCHES_PER_SAMPLE {
             return;
         }
