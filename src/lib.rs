@@ -8,7 +8,7 @@
 //! | 0 | `math` |
 //! | 1 | `geometry` (rays, shapes, instances, the backends' `Hit`, interactions), `film`, `compare` |
 //! | 2 | `accel`, `texture`, `bsdf` |
-//! | 3 | `material`, `light`, `camera` (camera descriptions, how each is rendered) |
+//! | 3 | `material`, `light`, `camera` (camera descriptions, how each is rendered), `memory` (estimates the commands check before allocating) |
 //! | 4 | `scene` (the XML loader: builds the plain description the renderer sees) |
 //! | 5 | `integrator` |
 //! | 6 | `render` |
@@ -34,6 +34,7 @@ pub mod integrator;
 pub mod light;
 pub mod material;
 pub mod math;
+pub mod memory;
 pub mod render;
 pub mod scene;
 pub mod texture;
