@@ -44,6 +44,47 @@ pub fn read_camera(
     let id = node
         .id()
         .map_or_else(|| (index + 1).to_string(), str::to_string);
+    let left_handed = read_handedness(ctx, node, &id)?;
+    let position = read_position(ctx, node, &id)?;
+    let (gaze, up) = read_orientation(ctx, node, &id, position)?;
+    let (width, height) = read_resolution(ctx, node)?;
+    let nd_node = ctx.req(node, "NearDistance")?;
+    let near_distance = ctx.f32(nd_node)?;
+    if near_distance <= 0.0 {
+        return Err(ctx.err_at(nd_node, "NearDistance must be positive"));
+    }
+    let near_plane = read_near_plane(ctx, node, &id, near_distance, width, height)?;
+    let samples = read_samples(ctx, node)?;
+    let image_name = read_image_name(ctx, node, &id)?;
+    let (aperture_size, focus_distance) = read_lens(ctx, node, &id, near_distance)?;
+    let tonemap = read_tonemap(ctx, node)?;
+    let integrator = match node.child("Renderer") {
+        Some(r) => read_renderer(ctx, r, node.find("RendererParams"))?,
+        None => scene_integrator.unwrap_or_default(),
+    };
+
+    Ok(CameraDesc {
+        id,
+        position,
+        gaze,
+        up,
+        near_plane,
+        near_distance,
+        width,
+        height,
+        samples,
+        image_name,
+        left_handed,
+        aperture_size,
+        focus_distance,
+        tonemap,
+        integrator,
+    })
+}
+
+/// `type` (`simple` or `lookat`; others warn and read as simple) and
+/// `handedness` (`right`, the default, or `left`): whether the camera is left-handed.
+fn read_handedness(ctx: &mut Ctx<'_>, node: &Node, id: &str) -> Result<bool> {
     let kind = node
         .attr_str("type")
         .unwrap_or("simple")
@@ -68,7 +109,11 @@ pub fn read_camera(
             format!("Camera {id}: unknown type {kind:?}, read as simple"),
         );
     }
+    Ok(left_handed)
+}
 
+/// `<Position>`: 3 numbers (2 are read with z = 0, with a warning).
+fn read_position(ctx: &mut Ctx<'_>, node: &Node, id: &str) -> Result<Vec3> {
     let pos_node = ctx.req(node, "Position")?;
     let p = ctx.floats(pos_node)?;
     let position = match p.len() {
@@ -83,6 +128,16 @@ pub fn read_camera(
         n => return Err(ctx.err_at(pos_node, format!("expected 3 numbers, found {n}"))),
     };
 
+    Ok(position)
+}
+
+/// `<Gaze>` or `<GazePoint>`, and `<Up>` made orthogonal to the gaze: both unit vectors.
+fn read_orientation(
+    ctx: &mut Ctx<'_>,
+    node: &Node,
+    id: &str,
+    position: Vec3,
+) -> Result<(Vec3, Vec3)> {
     let gaze = if let Some(g) = node.child("GazePoint") {
         ctx.vec3(g)? - position
     } else if let Some(g) = node.child("Gaze") {
@@ -105,6 +160,11 @@ pub fn read_camera(
         .try_normalize()
         .ok_or_else(|| ctx.err_at(up_node, "Up is zero or parallel to the gaze"))?;
 
+    Ok((gaze, up))
+}
+
+/// `<ImageResolution>`: width and height, each in `1..=MAX_RESOLUTION`.
+fn read_resolution(ctx: &mut Ctx<'_>, node: &Node) -> Result<(u32, u32)> {
     let res_node = ctx.req(node, "ImageResolution")?;
     let res = ctx.ints(res_node)?;
     let [w, h] = res[..] else {
@@ -120,14 +180,19 @@ pub fn read_camera(
             format!("resolution {w}×{h} outside 1..={MAX_RESOLUTION}"),
         ));
     }
-    let (width, height) = (w as u32, h as u32);
+    Ok((w as u32, h as u32))
+}
 
-    let nd_node = ctx.req(node, "NearDistance")?;
-    let near_distance = ctx.f32(nd_node)?;
-    if near_distance <= 0.0 {
-        return Err(ctx.err_at(nd_node, "NearDistance must be positive"));
-    }
-
+/// `<NearPlane>` (left right bottom top) or, for look-at cameras, `<FovY>`
+/// (degrees) with the aspect of the image.
+fn read_near_plane(
+    ctx: &mut Ctx<'_>,
+    node: &Node,
+    id: &str,
+    near_distance: f32,
+    width: u32,
+    height: u32,
+) -> Result<[f32; 4]> {
     let near_plane = if let Some(np) = node.child("NearPlane") {
         let v = ctx.floats(np)?;
         if v.len() == 5 {
@@ -169,7 +234,12 @@ pub fn read_camera(
         ));
     };
 
-    let samples = match node.child("NumSamples") {
+    Ok(near_plane)
+}
+
+/// `<NumSamples>`: 1 when absent, else in `1..=MAX_SAMPLES`.
+fn read_samples(ctx: &mut Ctx<'_>, node: &Node) -> Result<u32> {
+    Ok(match node.child("NumSamples") {
         None => 1,
         Some(n) => {
             let s = ctx.u32(n)?;
@@ -178,8 +248,12 @@ pub fn read_camera(
             }
             s
         }
-    };
-    let image_name = match node.child("ImageName") {
+    })
+}
+
+/// `<ImageName>`; without one, `camera_ID.png` with a warning.
+fn read_image_name(ctx: &mut Ctx<'_>, node: &Node, id: &str) -> Result<String> {
+    Ok(match node.child("ImageName") {
         Some(n) if !n.text().is_empty() => n.text().to_string(),
         Some(n) => return Err(ctx.err_at(n, "empty ImageName")),
         None => {
@@ -189,8 +263,11 @@ pub fn read_camera(
             );
             format!("camera_{id}.png")
         }
-    };
+    })
+}
 
+/// `<ApertureSize>` (0 = pinhole) and `<FocusDistance>` (default: the near distance).
+fn read_lens(ctx: &mut Ctx<'_>, node: &Node, id: &str, near_distance: f32) -> Result<(f32, f32)> {
     let focus_distance = ctx.opt_f32(node, "FocusDistance")?;
     let aperture_size = ctx.opt_f32(node, "ApertureSize")?.unwrap_or(0.0);
     if aperture_size < 0.0 {
@@ -207,29 +284,7 @@ pub fn read_camera(
         None => near_distance,
     };
 
-    let tonemap = read_tonemap(ctx, node)?;
-    let integrator = match node.child("Renderer") {
-        Some(r) => read_renderer(ctx, r, node.find("RendererParams"))?,
-        None => scene_integrator.unwrap_or_default(),
-    };
-
-    Ok(CameraDesc {
-        id,
-        position,
-        gaze,
-        up,
-        near_plane,
-        near_distance,
-        width,
-        height,
-        samples,
-        image_name,
-        left_handed,
-        aperture_size,
-        focus_distance,
-        tonemap,
-        integrator,
-    })
+    Ok((aperture_size, focus_distance))
 }
 
 /// `<Tonemap>` and the 2018 sibling `<GammaCorrection>`. Defaults: key 0.18,
