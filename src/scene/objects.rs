@@ -305,19 +305,7 @@ fn read_object(
     set: &mut ObjectSet,
 ) -> Result<(Object, Resolved)> {
     let label = node.label();
-    let emission = match node.child("Radiance") {
-        Some(r) => {
-            let e = ctx.vec3(r)?;
-            if e.min_element() < 0.0 {
-                return Err(ctx.err_at(r, "negative Radiance"));
-            }
-            Some(e)
-        }
-        None if node.name.starts_with("Light") => {
-            return Err(ctx.err(node.pos, format!("{label}: missing <Radiance>")));
-        }
-        None => None,
-    };
+    let emission = read_emission(ctx, node)?;
     let material = match node.child("Material") {
         Some(m) => material(ctx, m, inp)?,
         None if emission.is_some() => {
@@ -334,84 +322,10 @@ fn read_object(
         )
     });
     let transform = transform(ctx, node, inp)?;
-    let mut flat = false;
-    let shape = match node.name.as_str() {
-        "Sphere" | "LightSphere" => {
-            let c = ctx.req(node, "Center")?;
-            let raw = ctx.ints(c)?;
-            let [raw] = raw[..] else {
-                return Err(ctx.err_at(c, "Center must be one vertex id"));
-            };
-            let n = inp.pool.positions.len();
-            let i = raw - if inp.pool.zero_based { 0 } else { 1 };
-            if i < 0 || i as usize >= n {
-                return Err(ctx.err_at(
-                    c,
-                    format!("vertex {raw} out of range (VertexData has {n} vertices)"),
-                ));
-            }
-            let r = ctx.req(node, "Radius")?;
-            let radius = ctx.f32(r)?;
-            if radius <= 0.0 {
-                return Err(ctx.err_at(r, "must be positive"));
-            }
-            Shape::Sphere(Sphere {
-                center: inp.pool.positions[i as usize],
-                radius,
-            })
-        }
-        "Triangle" => {
-            let ind = ctx.req(node, "Indices")?;
-            let raw = ctx.ints(ind)?;
-            if raw.len() != 3 {
-                return Err(ctx.err_at(ind, format!("expected 3 vertex ids, found {}", raw.len())));
-            }
-            let n = inp.pool.positions.len() as i64;
-            let mut mesh = TriangleMesh::default();
-            for &r in &raw {
-                let i = r - if inp.pool.zero_based { 0 } else { 1 };
-                if i < 0 || i >= n {
-                    return Err(ctx.err_at(
-                        ind,
-                        format!("vertex {r} out of range (VertexData has {n} vertices)"),
-                    ));
-                }
-                mesh.positions.push(inp.pool.positions[i as usize]);
-                if let Some(uv) = inp.pool.uvs.get(i as usize) {
-                    mesh.uvs.push(*uv);
-                }
-            }
-            if mesh.uvs.len() != 3 {
-                mesh.uvs.clear();
-            }
-            mesh.indices.push([0, 1, 2]);
-            flat = true;
-            Shape::Mesh(mesh)
-        }
-        _ => {
-            let mut mesh = read_faces(ctx, node, inp.pool, needs_uv)?;
-            match node.attr("shadingMode") {
-                None => flat = mesh.normals.is_empty(),
-                Some(a) => match a.value.trim().to_ascii_lowercase().as_str() {
-                    "smooth" => {
-                        if mesh.normals.is_empty() {
-                            mesh.compute_vertex_normals();
-                        }
-                    }
-                    "flat" => {
-                        mesh.normals.clear();
-                        flat = true;
-                    }
-                    other => {
-                        return Err(ctx.err(
-                            a.pos,
-                            format!("{label}: shadingMode {other:?} (expected smooth or flat)"),
-                        ));
-                    }
-                },
-            }
-            Shape::Mesh(mesh)
-        }
+    let (shape, flat) = match node.name.as_str() {
+        "Sphere" | "LightSphere" => (read_sphere(ctx, node, inp)?, false),
+        "Triangle" => (read_triangle(ctx, node, inp)?, true),
+        _ => read_mesh(ctx, node, inp, needs_uv)?,
     };
     let shape_index = set.shapes.len() as u32;
     set.shapes.push(shape);
@@ -425,4 +339,112 @@ fn read_object(
     };
     let obj = make_object(node, &res, motion(ctx, node)?);
     Ok((obj, res))
+}
+
+/// `<Radiance>` of an emitting object (required for `Light*` objects), non-negative.
+fn read_emission(ctx: &mut Ctx<'_>, node: &Node) -> Result<Option<Vec3>> {
+    let label = node.label();
+    Ok(match node.child("Radiance") {
+        Some(r) => {
+            let e = ctx.vec3(r)?;
+            if e.min_element() < 0.0 {
+                return Err(ctx.err_at(r, "negative Radiance"));
+            }
+            Some(e)
+        }
+        None if node.name.starts_with("Light") => {
+            return Err(ctx.err(node.pos, format!("{label}: missing <Radiance>")));
+        }
+        None => None,
+    })
+}
+
+/// A `<Sphere>`'s `<Center>` vertex id and positive `<Radius>`.
+fn read_sphere(ctx: &mut Ctx<'_>, node: &Node, inp: &ObjectInputs<'_>) -> Result<Shape> {
+    let c = ctx.req(node, "Center")?;
+    let raw = ctx.ints(c)?;
+    let [raw] = raw[..] else {
+        return Err(ctx.err_at(c, "Center must be one vertex id"));
+    };
+    let n = inp.pool.positions.len();
+    let i = raw - if inp.pool.zero_based { 0 } else { 1 };
+    if i < 0 || i as usize >= n {
+        return Err(ctx.err_at(
+            c,
+            format!("vertex {raw} out of range (VertexData has {n} vertices)"),
+        ));
+    }
+    let r = ctx.req(node, "Radius")?;
+    let radius = ctx.f32(r)?;
+    if radius <= 0.0 {
+        return Err(ctx.err_at(r, "must be positive"));
+    }
+    Ok(Shape::Sphere(Sphere {
+        center: inp.pool.positions[i as usize],
+        radius,
+    }))
+}
+
+/// A `<Triangle>`'s three `<Indices>` (vertex ids, with their texture
+/// coordinates when all three have one); always flat-shaded.
+fn read_triangle(ctx: &mut Ctx<'_>, node: &Node, inp: &ObjectInputs<'_>) -> Result<Shape> {
+    let ind = ctx.req(node, "Indices")?;
+    let raw = ctx.ints(ind)?;
+    if raw.len() != 3 {
+        return Err(ctx.err_at(ind, format!("expected 3 vertex ids, found {}", raw.len())));
+    }
+    let n = inp.pool.positions.len() as i64;
+    let mut mesh = TriangleMesh::default();
+    for &r in &raw {
+        let i = r - if inp.pool.zero_based { 0 } else { 1 };
+        if i < 0 || i >= n {
+            return Err(ctx.err_at(
+                ind,
+                format!("vertex {r} out of range (VertexData has {n} vertices)"),
+            ));
+        }
+        mesh.positions.push(inp.pool.positions[i as usize]);
+        if let Some(uv) = inp.pool.uvs.get(i as usize) {
+            mesh.uvs.push(*uv);
+        }
+    }
+    if mesh.uvs.len() != 3 {
+        mesh.uvs.clear();
+    }
+    mesh.indices.push([0, 1, 2]);
+    Ok(Shape::Mesh(mesh))
+}
+
+/// A `<Mesh>`'s faces and its `shadingMode` (smooth, flat; default: smooth
+/// when the mesh file carries normals): the shape and whether it is flat-shaded.
+fn read_mesh(
+    ctx: &mut Ctx<'_>,
+    node: &Node,
+    inp: &ObjectInputs<'_>,
+    needs_uv: bool,
+) -> Result<(Shape, bool)> {
+    let label = node.label();
+    let mut flat = false;
+    let mut mesh = read_faces(ctx, node, inp.pool, needs_uv)?;
+    match node.attr("shadingMode") {
+        None => flat = mesh.normals.is_empty(),
+        Some(a) => match a.value.trim().to_ascii_lowercase().as_str() {
+            "smooth" => {
+                if mesh.normals.is_empty() {
+                    mesh.compute_vertex_normals();
+                }
+            }
+            "flat" => {
+                mesh.normals.clear();
+                flat = true;
+            }
+            other => {
+                return Err(ctx.err(
+                    a.pos,
+                    format!("{label}: shadingMode {other:?} (expected smooth or flat)"),
+                ));
+            }
+        },
+    }
+    Ok((Shape::Mesh(mesh), flat))
 }
