@@ -16,7 +16,7 @@
 
 use super::ply;
 use super::read::{Ctx, Result};
-use super::xml::Node;
+use super::xml::{Attr, Node};
 use crate::geometry::TriangleMesh;
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
@@ -144,29 +144,52 @@ pub fn read_faces(
     needs_uv: bool,
 ) -> Result<TriangleMesh> {
     let faces = ctx.req(mesh_node, "Faces")?;
-    let label = mesh_node.label();
     if let Some(a) = faces.attr("plyFile") {
-        let path = ctx.existing_file(a.pos, &label, &a.value)?;
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        let mesh = if ext == "obj" {
-            read_obj(&path)
-        } else {
-            read_ply(&path)
-        };
-        let mesh = mesh.map_err(|m| ctx.err(a.pos, format!("{label}: {}: {m}", path.display())))?;
-        for off in ["vertexOffset", "textureOffset"] {
-            if let Some(o) = faces.attr(off) {
-                ctx.warn(o.pos, format!("{label}: {off} ignored for a mesh file"));
-            }
-        }
-        return Ok(mesh);
+        return read_mesh_file(ctx, mesh_node, faces, a);
     }
     let voff = ctx.attr_int(faces, "vertexOffset")?.unwrap_or(0);
     let toff = ctx.attr_int(faces, "textureOffset")?.unwrap_or(0);
+    let raw = read_face_indices(ctx, mesh_node, faces)?;
+    let use_uv = uvs_usable(ctx, mesh_node, faces, pool, &raw, toff, needs_uv)?;
+    let mesh = assemble(ctx, mesh_node, faces, pool, &raw, (voff, toff), use_uv)?;
+    if mesh.indices.is_empty() {
+        ctx.warn(faces.pos, format!("{}: no triangles", mesh_node.label()));
+    }
+    Ok(mesh)
+}
+
+/// `<Faces plyFile="…">`: the whole mesh from a PLY or OBJ file (offsets do not apply).
+fn read_mesh_file(
+    ctx: &mut Ctx<'_>,
+    mesh_node: &Node,
+    faces: &Node,
+    a: &Attr,
+) -> Result<TriangleMesh> {
+    let label = mesh_node.label();
+    let path = ctx.existing_file(a.pos, &label, &a.value)?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let mesh = if ext == "obj" {
+        read_obj(&path)
+    } else {
+        read_ply(&path)
+    };
+    let mesh = mesh.map_err(|m| ctx.err(a.pos, format!("{label}: {}: {m}", path.display())))?;
+    for off in ["vertexOffset", "textureOffset"] {
+        if let Some(o) = faces.attr(off) {
+            ctx.warn(o.pos, format!("{label}: {off} ignored for a mesh file"));
+        }
+    }
+    Ok(mesh)
+}
+
+/// The raw (1-based, offset-free) vertex ids of inline or `binaryFile` faces,
+/// three per triangle.
+fn read_face_indices(ctx: &mut Ctx<'_>, mesh_node: &Node, faces: &Node) -> Result<Vec<i64>> {
+    let label = mesh_node.label();
     let raw: Vec<i64> = if let Some(a) = faces.attr("binaryFile") {
         let path = ctx.existing_file(a.pos, &label, &a.value)?;
         read_binary(&path, 3, true)
@@ -186,7 +209,22 @@ pub fn read_faces(
     if raw.len() / 3 > MAX_ELEMENTS {
         return Err(ctx.err(faces.text_pos, format!("{label}: too many triangles")));
     }
-    let nv = pool.positions.len() as i64;
+    Ok(raw)
+}
+
+/// Whether the faces' texture ids (with `textureOffset`) all name a
+/// `TexCoordData` entry: an error when textures need them and one is out of
+/// range, a warning when textures need them and there are none.
+fn uvs_usable(
+    ctx: &mut Ctx<'_>,
+    mesh_node: &Node,
+    faces: &Node,
+    pool: &VertexPool,
+    raw: &[i64],
+    toff: i64,
+    needs_uv: bool,
+) -> Result<bool> {
+    let label = mesh_node.label();
     let nt = pool.uvs.len() as i64;
     let mut use_uv = nt > 0;
     if use_uv {
@@ -212,6 +250,22 @@ pub fn read_faces(
             format!("{label}: has textures but the scene has no TexCoordData"),
         );
     }
+    Ok(use_uv)
+}
+
+/// The triangle mesh of `raw` vertex ids: every distinct (vertex, texture
+/// coordinate) pair becomes one vertex of the mesh.
+fn assemble(
+    ctx: &mut Ctx<'_>,
+    mesh_node: &Node,
+    faces: &Node,
+    pool: &VertexPool,
+    raw: &[i64],
+    (voff, toff): (i64, i64),
+    use_uv: bool,
+) -> Result<TriangleMesh> {
+    let label = mesh_node.label();
+    let nv = pool.positions.len() as i64;
     let mut mesh = TriangleMesh::default();
     let mut remap: HashMap<(u32, u32), u32> = HashMap::new();
     for (k, tri) in raw.chunks_exact(3).enumerate() {
@@ -242,9 +296,6 @@ pub fn read_faces(
             });
         }
         mesh.indices.push(out);
-    }
-    if mesh.indices.is_empty() {
-        ctx.warn(faces.pos, format!("{label}: no triangles"));
     }
     Ok(mesh)
 }
