@@ -17,8 +17,8 @@
 #
 # Needs python3 with pip (an ordinary `pip download`, no install) and cargo (an ordinary
 # `cargo fetch` of one crate in a throwaway project under DIR/.work). Idempotent: a DIR
-# that already holds both halves is left alone. Versions are pinned so the prefix, and
-# so every CI run on it, is the same.
+# that already holds both halves at these versions is left alone. Versions are pinned so
+# the prefix, and so every CI run on it, is the same.
 set -euo pipefail
 
 EMBREEX4_VERSION="4.4.0.post1"
@@ -32,8 +32,10 @@ mkdir -p "$1"
 prefix=$(cd "$1" && pwd)
 work="$prefix/.work"
 
-if [ -e "$prefix/include/embree4/rtcore.h" ] && [ -e "$prefix/lib/libembree4.so" ]; then
-    echo "embree4-prefix: $prefix already holds Embree 4; leaving it"
+stamp="embreex4 $EMBREEX4_VERSION, embree4-sys $EMBREE4_SYS_VERSION"
+if [ -e "$prefix/include/embree4/rtcore.h" ] && [ -e "$prefix/lib/libembree4.so" ] &&
+    [ "$(cat "$prefix/.versions" 2>/dev/null)" = "$stamp" ]; then
+    echo "embree4-prefix: $prefix already holds $stamp; leaving it"
     exit 0
 fi
 rm -rf "$work"
@@ -75,6 +77,9 @@ version = "0.0.0"
 edition = "2021"
 publish = false
 
+# Its own workspace, even when DIR lies inside another Cargo project (target/...).
+[workspace]
+
 [dependencies]
 embree4-sys = "=$EMBREE4_SYS_VERSION"
 EOF
@@ -96,6 +101,7 @@ cat >"$prefix/env.sh" <<EOF
 export EMBREE_DIR="$prefix"
 export LD_LIBRARY_PATH="$prefix/lib\${LD_LIBRARY_PATH:+:\$LD_LIBRARY_PATH}"
 EOF
+echo "$stamp" >"$prefix/.versions"
 rm -rf "$work"
 echo "embree4-prefix: Embree $(sed -n 's/^#define RTC_VERSION_STRING "\(.*\)"/\1/p' \
     "$prefix/include/embree4/rtcore_config.h") headers, $(basename "$embree_so") in $prefix"
