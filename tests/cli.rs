@@ -195,3 +195,64 @@ fn unknown_camera_is_an_error() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("no camera"), "{}", stderr(&o));
 }
+
+/// A camera outside a box whose walls face inwards (the 2018 path-tracing
+/// boxes' layout, reduced to a front and a back wall with a light between).
+const CLOSED_BOX: &str = r#"<Scene>
+  <Cameras><Camera id="1"><Position>0 0 5</Position><Gaze>0 0 -1</Gaze><Up>0 1 0</Up>
+    <NearPlane>-1 1 -1 1</NearPlane><NearDistance>1</NearDistance>
+    <ImageResolution>8 8</ImageResolution><ImageName>box.exr</ImageName></Camera></Cameras>
+  <Lights><PointLight id="1"><Position>0 0 0</Position><Intensity>10 10 10</Intensity></PointLight></Lights>
+  <Materials><Material id="1"><DiffuseReflectance>0.5 0.5 0.5</DiffuseReflectance></Material></Materials>
+  <VertexData>-10 -10 1  -10 10 1  10 10 1  10 -10 1
+              -10 -10 -1  -10 10 -1  10 10 -1  10 -10 -1</VertexData>
+  <Objects>
+    <Mesh id="1"><Material>1</Material><Faces>1 2 3  1 3 4</Faces></Mesh>
+    <Mesh id="2"><Material>1</Material><Faces>5 7 6  5 8 7</Faces></Mesh>
+  </Objects>
+</Scene>
+"#;
+
+/// Mean of the rendered `box.exr` in `dir`.
+fn box_mean(dir: &std::path::Path) -> f32 {
+    let img = ember::compare::read_image(&dir.join("box.exr")).unwrap();
+    img.pixels.iter().map(|p| p.x + p.y + p.z).sum::<f32>() / (3 * img.pixels.len()) as f32
+}
+
+#[test]
+fn render_probes_back_faces_and_a_flag_forces_either_choice() {
+    let dir = temp_dir("backfaces");
+    let path = dir.join("box.xml");
+    std::fs::write(&path, CLOSED_BOX).unwrap();
+    let run = |flag: Option<&str>, tag: &str| {
+        let out = dir.join(tag);
+        let mut args = vec![
+            "render",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend(flag);
+        let o = ember(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        (stderr(&o), box_mean(&out))
+    };
+    // Auto: every probe ray meets the back of the front wall; culling goes on.
+    let (err, auto) = run(None, "auto");
+    let notes: Vec<&str> = err.lines().filter(|l| l.starts_with("note: ")).collect();
+    assert_eq!(notes.len(), 1, "{err}");
+    assert!(
+        notes[0].contains("100 % of 4096 probe camera rays"),
+        "{err}"
+    );
+    assert!(auto > 0.0, "the inside is lit");
+    // Forced on: the same image, without the note.
+    let (err, cull) = run(Some("--cull-backfaces"), "cull");
+    assert!(!err.contains("note: "), "{err}");
+    assert_eq!(cull, auto);
+    // Forced off: the camera sees the unlit back of the front wall.
+    let (err, keep) = run(Some("--no-cull-backfaces"), "keep");
+    assert!(!err.contains("note: "), "{err}");
+    assert!(err.contains("see the back of a triangle first"), "{err}");
+    assert_eq!(keep, 0.0);
+}
