@@ -97,8 +97,6 @@ impl Transforms {
     }
 }
 
-/// 16 numbers, row-major; the last row must be `0 0 0 1` (affine).
-
 /// One element of a `<Transformations>` kind, in file order.
 struct Entry<'n> {
     node: &'n Node,
@@ -178,6 +176,7 @@ fn read_step(ctx: &Ctx<'_>, node: &Node, letter: char) -> Result<Affine3A> {
     })
 }
 
+/// 16 numbers, row-major; the last row must be `0 0 0 1` (affine).
 fn composite(ctx: &Ctx<'_>, node: &Node) -> Result<Affine3A> {
     let v = ctx.floats_n(node, 16)?;
     let rows: [[f32; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| v[r * 4 + c]));
