@@ -256,3 +256,30 @@ fn render_probes_back_faces_and_a_flag_forces_either_choice() {
     assert!(err.contains("see the back of a triangle first"), "{err}");
     assert_eq!(keep, 0.0);
 }
+
+/// A lone wall whose winding faces away from the camera (shaded from either
+/// side) has nothing behind it: the probe leaves culling off.
+#[test]
+fn render_keeps_a_lone_back_facing_wall() {
+    let dir = temp_dir("lone-wall");
+    let path = dir.join("wall.xml");
+    let xml = CLOSED_BOX
+        .replace(
+            r#"<Mesh id="2"><Material>1</Material><Faces>5 7 6  5 8 7</Faces></Mesh>"#,
+            "",
+        )
+        .replace("<Position>0 0 0</Position>", "<Position>0 0 3</Position>");
+    std::fs::write(&path, xml).unwrap();
+    let o = ember(&[
+        "render",
+        path.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("note: "), "{}", stderr(&o));
+    assert!(
+        box_mean(&dir) > 0.0,
+        "the wall is lit from the camera's side"
+    );
+}

@@ -3,15 +3,19 @@
 //! The 2018 path-tracing boxes (`seed-2018-hw7/cornellbox_path_*`) put the
 //! camera outside a closed box; its rays meet the back of the front wall first,
 //! and the seed's images show the inside, as if camera rays passed through back
-//! faces. [`probe_camera`] traces a small stratified grid of pinhole camera rays
-//! through the accelerator and counts those whose first hit is the back of a
-//! triangle; [`choose_culling`] turns culling on for a render when most of them
-//! do, unless a flag forces the choice.
+//! faces. [`probe_camera`] traces a small grid of pinhole camera rays through
+//! the accelerator and counts those whose first hit is the back of a triangle
+//! *and* which, passing through back faces, then meet a front face (the inside
+//! of the box): a lone plane whose winding faces away from the camera (common in
+//! the course's files, and shaded from either side) sees nothing behind itself
+//! and does not count. [`choose_culling`] turns culling on for a render when
+//! most rays count, unless a flag forces the choice.
 
-use super::rays::back_of_triangle;
+use super::rays::{MAX_CULLED_FACES, back_of_triangle, past};
 use super::surface::surface_at;
 use crate::accel::Accel;
 use crate::camera::{Camera, CameraDesc, CameraError, CameraSample};
+use crate::geometry::Ray;
 use crate::scene::Scene;
 
 /// Camera rays traced per probed camera (a 64 × 64 grid; a few milliseconds).
@@ -22,8 +26,9 @@ pub const PROBE_RAYS: u32 = 4096;
 pub struct ProbeCount {
     /// Camera rays traced.
     pub rays: u32,
-    /// Of those, rays whose first hit is the back of a triangle (misses and
-    /// front faces are not counted).
+    /// Of those, rays whose first hit is the back of a triangle and which,
+    /// passing through at most [`MAX_CULLED_FACES`] back faces, then hit a
+    /// front face or a sphere.
     pub back_faces: u32,
 }
 
@@ -51,9 +56,10 @@ impl ProbeCount {
 }
 
 /// Traces about `rays` camera rays of `camera` (pixel-grid points spread
-/// evenly over the image, through the lens centre at time 0) and counts the
-/// first hits that are backs of triangles, as [`back_of_triangle`] defines
-/// them. Deterministic: no random numbers. `accel` must be built over
+/// evenly over the image, through the lens centre at time 0) and counts those
+/// that see the inside of a closed surface through its back faces (see
+/// [`ProbeCount::back_faces`]; back faces as [`back_of_triangle`] defines
+/// them). Deterministic: no random numbers. `accel` must be built over
 /// `scene.instances()`.
 pub fn probe_camera(
     scene: &Scene,
@@ -76,14 +82,28 @@ pub fn probe_camera(
             };
             let ray = cam.generate_ray(px.min(cam.width - 1), py.min(cam.height - 1), &sample);
             count.rays += 1;
-            if let Some(hit) = accel.intersect(&ray)
-                && back_of_triangle(scene, &hit, &surface_at(scene, &ray, &hit).si)
-            {
+            if sees_inside_through_back_faces(scene, accel, ray) {
                 count.back_faces += 1;
             }
         }
     }
     Ok(count)
+}
+
+/// True when `ray` first meets the back of a triangle and, continuing past
+/// back faces as a culled camera ray does, then meets a front face.
+fn sees_inside_through_back_faces(scene: &Scene, accel: &dyn Accel, mut ray: Ray) -> bool {
+    for passed in 0..=MAX_CULLED_FACES {
+        let Some(hit) = accel.intersect(&ray) else {
+            return false;
+        };
+        let si = surface_at(scene, &ray, &hit).si;
+        if !back_of_triangle(scene, &hit, &si) {
+            return passed > 0;
+        }
+        ray = past(&ray, &si, scene.shadow_ray_epsilon);
+    }
+    false
 }
 
 /// How the command line asks camera rays to treat back faces.
@@ -137,8 +157,9 @@ pub fn choose_culling(
     Ok(CullingDecision {
         cull: true,
         note: Some(format!(
-            "{:.0} % of {} probe camera rays see the back of a triangle first: \
-             camera rays pass through back faces (--no-cull-backfaces keeps them)",
+            "{:.0} % of {} probe camera rays see the back of a triangle first and a \
+             front face behind it: camera rays pass through back faces \
+             (--no-cull-backfaces keeps them)",
             total.percent(),
             total.rays
         )),
