@@ -102,7 +102,9 @@ fn two_seed_noise(a: &[f64], b: &[f64]) -> f64 {
 /// Relative per-pixel noise of a single image: the residual of each pixel
 /// against the mean of its four neighbours has variance 1.25 σ² for white noise;
 /// the median (robust to the box's edges) of squared residuals over 0.455
-/// (the median of χ²₁) estimates that variance.
+/// (the median of χ²₁) estimates that variance. For heavy-tailed noise the
+/// median reads lower than [`two_seed_noise`]'s mean square, so bounding our
+/// noise by a multiple of the seed image's this way errs on the strict side.
 fn single_image_noise(width: usize, height: usize, l: &[f64]) -> f64 {
     let mut r2 = Vec::new();
     for y in 1..height - 1 {
