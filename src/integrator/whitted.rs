@@ -265,8 +265,7 @@ impl RayTree {
     fn push(&mut self, ray: Ray, depth: u32, throughput: Vec3) {
         let weight = throughput.max_element();
         // (A NaN weight is dropped too.)
-        let negligible =
-            depth > EXACT_DEPTH && (weight.is_nan() || weight < MIN_BRANCH_THROUGHPUT);
+        let negligible = depth > EXACT_DEPTH && (weight.is_nan() || weight < MIN_BRANCH_THROUGHPUT);
         if negligible || self.accepted >= MAX_BRANCHES_PER_SAMPLE {
             return;
         }

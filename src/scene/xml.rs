@@ -82,20 +82,22 @@ impl<'a> LineIndex<'a> {
         let offset = offset.min(self.src.len());
         let line = self.starts.partition_point(|&s| s <= offset).max(1);
         let start = self.starts[line - 1];
-        // Count from the last located offset when it lies on this line before `offset`.
+        // Count from the last located offset when it lies on this line (forwards
+        // or, for an attribute located before its element, backwards), else
+        // from the line's start.
         let (last, last_column) = self.last.get();
-        let (from, base) = if last >= start && last <= offset {
-            (last, last_column)
-        } else {
-            (start, 0)
+        let chars = |a: usize, b: usize| {
+            self.scanned.set(self.scanned.get() + (b - a));
+            self.src.get(a..b).map_or(b - a, |s| s.chars().count())
         };
-        let column = base
-            + self
-                .src
-                .get(from..offset)
-                .map_or(offset - from, |s| s.chars().count());
+        let column = if last >= start && last <= offset {
+            last_column + chars(last, offset)
+        } else if last > offset && last - offset < offset - start && last_column > 0 {
+            last_column.saturating_sub(chars(offset, last))
+        } else {
+            chars(start, offset)
+        };
         self.last.set((offset, column));
-        self.scanned.set(self.scanned.get() + (offset - from));
         Pos {
             line: line as u32,
             column: column as u32 + 1,
@@ -496,7 +498,16 @@ mod tests {
         }
         // Each byte is scanned once, not once per element before it.
         assert!(lines.scanned.get() <= line.len(), "{}", lines.scanned.get());
-        // Going back (an attribute before the last element) is still right.
+        // Going back (an element located after its attributes) is right and cheap.
+        let before = lines.scanned.get();
+        for &o in &offsets[..50] {
+            assert_eq!(lines.pos(o + 4).column, lines.pos(o).column + 3);
+        }
+        assert!(
+            lines.scanned.get() - before <= 50 * 20,
+            "{}",
+            lines.scanned.get()
+        );
         assert_eq!(lines.pos(offsets[3] + 4).column, 34);
         let two = LineIndex::new("ab\ncd");
         assert_eq!(two.pos(4), Pos { line: 2, column: 2 });
