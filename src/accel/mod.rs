@@ -88,7 +88,7 @@ pub enum AccelError {
     InvalidGeometry(String),
 }
 
-/// How Embree traverses: watertight or fast (see [`embree::EmbreeAccel::with_mode`]).
+/// How Embree traverses: watertight or fast (see [`embree::EmbreeAccel::new`]).
 /// The BVH and brute force have one mode and ignore it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Traversal {
@@ -123,10 +123,8 @@ pub fn build_with(
         Backend::Brute => Ok(Box::new(brute::BruteForce::new(shapes, instances)?)),
         Backend::Bvh => Ok(Box::new(bvh::Bvh::new(shapes, instances)?)),
         #[cfg(feature = "embree")]
-        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::with_mode(
-            shapes,
-            instances,
-            traversal == Traversal::Robust,
+        Backend::Embree => Ok(Box::new(embree::EmbreeAccel::new(
+            shapes, instances, traversal,
         )?)),
         #[cfg(not(feature = "embree"))]
         Backend::Embree => Err(AccelError::EmbreeUnavailable),

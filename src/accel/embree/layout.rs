@@ -26,6 +26,7 @@ use super::ffi;
 use super::geometry::Geometry;
 use super::query::{self, RayQuery};
 use super::scene::{Scene, SceneBuilder};
+use crate::accel::Traversal;
 use crate::geometry::TriangleMesh;
 use glam::Vec3;
 use std::sync::{Arc, OnceLock};
@@ -141,10 +142,10 @@ fn probe_scene(device: &Device) -> Result<Scene, String> {
         indices: vec![[0, 1, 2]],
         ..Default::default()
     };
-    let mut proto = SceneBuilder::new(device, true)?;
+    let mut proto = SceneBuilder::new(device, Traversal::Robust)?;
     proto.attach(&Geometry::triangles(device, &tri)?, 0)?;
     let proto = Arc::new(proto.commit()?);
-    let mut top = SceneBuilder::new(device, true)?;
+    let mut top = SceneBuilder::new(device, Traversal::Robust)?;
     top.attach_instance(&proto, &[glam::Affine3A::IDENTITY], 0)?;
     top.commit()
 }

@@ -45,6 +45,7 @@ pub use query::{RawHit, RayQuery};
 pub use scene::{Scene, SceneBuilder};
 
 use super::{Accel, AccelError, Hit};
+use crate::accel::Traversal;
 use crate::geometry::{Instance, Ray, Shape};
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -109,48 +110,35 @@ impl EmbreeAccel {
         }
     }
 
-    /// Builds on a new device with Embree's default configuration, in robust
-    /// (watertight) mode. Instance `i` is reported as `Hit::object == i`.
-    pub fn new(shapes: &[Shape], instances: &[Instance]) -> Result<Self, AccelError> {
-        Self::with_mode(shapes, instances, true)
-    }
-
-    /// [`new`](Self::new) with the traversal mode chosen: `robust` sets
+    /// Builds on a new device with Embree's default configuration.
+    /// `traversal` chooses the scene flags: [`Traversal::Robust`] sets
     /// `RTC_SCENE_FLAG_ROBUST` (watertight triangle tests, conservative box
-    /// tests); without it Embree takes its faster default path, which may let a
-    /// ray slip through a shared edge or vertex (about 25 % more rays per second
-    /// on Debian's Embree 3.13.5).
-    pub fn with_mode(
+    /// tests); [`Traversal::Fast`] takes Embree's faster default path, which may
+    /// let a ray slip through a shared edge or vertex (about 25 % more rays per
+    /// second on Debian's Embree 3.13.5). Instance `i` is reported as
+    /// `Hit::object == i`.
+    pub fn new(
         shapes: &[Shape],
         instances: &[Instance],
-        robust: bool,
+        traversal: Traversal,
     ) -> Result<Self, AccelError> {
         let device = Device::new().map_err(embree_err)?;
-        Self::build(&device, shapes, instances, robust)
+        Self::on_device(&device, shapes, instances, traversal)
     }
 
-    /// Builds on `device`. All input is validated first, by the rules every
-    /// backend shares ([`crate::accel::validate`]): any non-finite
+    /// [`new`](Self::new) on `device`. All input is validated first, by the
+    /// rules every backend shares ([`crate::accel::validate`]): any non-finite
     /// coordinate, out-of-range index, non-positive radius, missing shape, or
     /// non-finite or singular transform or motion is an
-    /// [`AccelError::InvalidGeometry`] and nothing is handed to Embree. Errors Embree reports while building come
-    /// back as [`AccelError::Embree`]. Errors are collected per device, so two
-    /// builds running at the same time on one device may see each other's.
-    pub fn with_device(
+    /// [`AccelError::InvalidGeometry`] and nothing is handed to Embree. Errors
+    /// Embree reports while building come back as [`AccelError::Embree`].
+    /// Errors are collected per device, so two builds running at the same time
+    /// on one device may see each other's.
+    pub fn on_device(
         device: &Device,
         shapes: &[Shape],
         instances: &[Instance],
-    ) -> Result<Self, AccelError> {
-        Self::build(device, shapes, instances, true)
-    }
-
-    /// [`with_device`](Self::with_device) with the traversal mode of
-    /// [`with_mode`](Self::with_mode).
-    pub fn build(
-        device: &Device,
-        shapes: &[Shape],
-        instances: &[Instance],
-        robust: bool,
+        traversal: Traversal,
     ) -> Result<Self, AccelError> {
         for (i, shape) in shapes.iter().enumerate() {
             crate::accel::validate::check_shape(i, shape)?;
@@ -161,7 +149,7 @@ impl EmbreeAccel {
         // Drop errors left over from other users of a shared device.
         device.take_errors();
 
-        let mut top = SceneBuilder::new(device, robust).map_err(embree_err)?;
+        let mut top = SceneBuilder::new(device, traversal).map_err(embree_err)?;
         let mut prototypes: HashMap<u32, Option<Arc<Scene>>> = HashMap::new();
         for (i, instance) in instances.iter().enumerate() {
             let id = i as u32; // < u32::MAX, checked by check_instance
@@ -175,7 +163,7 @@ impl EmbreeAccel {
             let proto = match prototypes.get(&instance.shape) {
                 Some(p) => p.clone(),
                 None => {
-                    let p = Self::prototype(device, shape, robust)?;
+                    let p = Self::prototype(device, shape, traversal)?;
                     prototypes.insert(instance.shape, p.clone());
                     p
                 }
@@ -207,12 +195,12 @@ impl EmbreeAccel {
     fn prototype(
         device: &Device,
         shape: &Shape,
-        robust: bool,
+        traversal: Traversal,
     ) -> Result<Option<Arc<Scene>>, AccelError> {
         let Some(g) = shape_geometry(device, shape)? else {
             return Ok(None);
         };
-        let mut b = SceneBuilder::new(device, robust).map_err(embree_err)?;
+        let mut b = SceneBuilder::new(device, traversal).map_err(embree_err)?;
         b.attach(&g, 0).map_err(embree_err)?;
         Ok(Some(Arc::new(b.commit().map_err(embree_err)?)))
     }

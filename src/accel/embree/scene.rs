@@ -7,6 +7,7 @@ use super::ffi;
 use super::geometry::Geometry;
 use super::packet;
 use super::query::{self, RawHit, RayQuery};
+use crate::accel::Traversal;
 use std::sync::Arc;
 
 /// A scene under construction. Not shared between threads.
@@ -29,16 +30,16 @@ impl Drop for SceneBuilder {
 }
 
 impl SceneBuilder {
-    /// An empty scene. `robust` selects `RTC_SCENE_FLAG_ROBUST` (no traversal
-    /// shortcuts that trade accuracy for speed; watertight edges).
-    pub fn new(device: &Device, robust: bool) -> Result<Self, String> {
+    /// An empty scene. [`Traversal::Robust`] selects `RTC_SCENE_FLAG_ROBUST`
+    /// (no traversal shortcuts that trade accuracy for speed; watertight edges).
+    pub fn new(device: &Device, traversal: Traversal) -> Result<Self, String> {
         // SAFETY: the device is valid while `device` lives.
         let raw = unsafe { ffi::rtcNewScene(device.raw()) };
         if raw.is_null() {
             let why = device.check("rtcNewScene").err();
             return Err(why.unwrap_or_else(|| "rtcNewScene returned null".into()));
         }
-        let flags = if robust {
+        let flags = if traversal == Traversal::Robust {
             ffi::RTC_SCENE_FLAG_ROBUST
         } else {
             ffi::RTC_SCENE_FLAG_NONE

@@ -51,7 +51,7 @@ pub(super) fn placed(shape: u32, object_to_world: Affine3A) -> Instance {
 }
 
 pub(super) fn build(shapes: &[Shape], instances: &[Instance]) -> EmbreeAccel {
-    EmbreeAccel::new(shapes, instances).expect("valid scene builds")
+    EmbreeAccel::new(shapes, instances, Traversal::Robust).expect("valid scene builds")
 }
 
 fn ray(origin: [f32; 3], dir: [f32; 3]) -> Ray {
@@ -317,7 +317,9 @@ fn motion_blur_moves_the_instance_over_the_shutter() {
 fn invalid_input_is_an_error_not_ub() {
     let expect_invalid =
         |shapes: &[Shape], instances: &[Instance], needle: &str| match EmbreeAccel::new(
-            shapes, instances,
+            shapes,
+            instances,
+            Traversal::Robust,
         ) {
             Err(AccelError::InvalidGeometry(msg)) => {
                 assert!(msg.contains(needle), "{msg:?} lacks {needle:?}")
@@ -363,7 +365,7 @@ fn singular_instances_are_rejected() {
     let shapes = [sphere(Vec3::ZERO, 1.0), Shape::Mesh(quad())];
     let flat = Affine3A::from_scale(Vec3::new(1.0, 1.0, 0.0));
     for shape in 0..2 {
-        let r = EmbreeAccel::new(&shapes, &[placed(shape, flat)]);
+        let r = EmbreeAccel::new(&shapes, &[placed(shape, flat)], Traversal::Robust);
         assert!(
             matches!(r, Err(AccelError::InvalidGeometry(_))),
             "shape {shape}"
@@ -372,7 +374,8 @@ fn singular_instances_are_rejected() {
     assert!(
         EmbreeAccel::new(
             &shapes,
-            &[placed(0, Affine3A::from_translation(Vec3::Z * -5.0))]
+            &[placed(0, Affine3A::from_translation(Vec3::Z * -5.0))],
+            Traversal::Robust,
         )
         .is_ok()
     );

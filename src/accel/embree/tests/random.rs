@@ -256,8 +256,8 @@ fn queries_from_several_rayon_threads_agree_with_serial() {
 #[test]
 fn packets_agree_with_single_rays() {
     let (shapes, instances) = mixed_scene();
-    for robust in [true, false] {
-        let a = EmbreeAccel::with_mode(&shapes, &instances, robust).unwrap();
+    for traversal in [Traversal::Robust, Traversal::Fast] {
+        let a = EmbreeAccel::new(&shapes, &instances, traversal).unwrap();
         let mut rays = random_rays(21, 1000);
         rays[5].origin.x = f32::NAN; // never handed to Embree: a miss
         rays[17].dir.y = 1e30;
@@ -285,7 +285,7 @@ fn packets_agree_with_single_rays() {
                 };
                 assert!(
                     same,
-                    "ray {i} coherent {coherent} robust {robust}: {:?} vs {single:?}",
+                    "ray {i} coherent {coherent} {traversal:?}: {:?} vs {single:?}",
                     hits[i]
                 );
                 assert_eq!(blocked[i], a.occluded(ray), "ray {i} occluded");

@@ -41,7 +41,7 @@ fn config_with_nul_is_rejected_and_a_valid_one_accepted() {
 fn embree_errors_reach_the_callback_and_surface_as_err() {
     let device = Device::new().unwrap();
     let g = unit_triangle_geometry(&device);
-    let mut b = SceneBuilder::new(&device, false).unwrap();
+    let mut b = SceneBuilder::new(&device, Traversal::Fast).unwrap();
     b.attach(&g, 3).unwrap();
     // Embree refuses a second geometry under an id in use; the message comes
     // through the device callback into `check`.
@@ -55,7 +55,7 @@ fn embree_errors_reach_the_callback_and_surface_as_err() {
 #[test]
 fn instance_needs_one_or_two_time_steps() {
     let device = Device::new().unwrap();
-    let mut b = SceneBuilder::new(&device, true).unwrap();
+    let mut b = SceneBuilder::new(&device, Traversal::Robust).unwrap();
     b.attach(&unit_triangle_geometry(&device), 0).unwrap();
     let proto = Arc::new(b.commit().unwrap());
     assert!(Geometry::instance(&device, &proto, &[]).is_err());
@@ -68,11 +68,11 @@ fn scene_outlives_the_handles_it_was_built_from() {
     let scene = {
         let device = Device::new().unwrap();
         let proto = {
-            let mut b = SceneBuilder::new(&device, true).unwrap();
+            let mut b = SceneBuilder::new(&device, Traversal::Robust).unwrap();
             b.attach(&unit_triangle_geometry(&device), 0).unwrap();
             Arc::new(b.commit().unwrap())
         };
-        let mut top = SceneBuilder::new(&device, true).unwrap();
+        let mut top = SceneBuilder::new(&device, Traversal::Robust).unwrap();
         let up = Affine3A::from_translation(Vec3::new(0.0, 0.0, 2.0));
         top.attach_instance(&proto, &[up], 7).unwrap();
         top.commit().unwrap()
@@ -91,7 +91,7 @@ fn scene_outlives_the_handles_it_was_built_from() {
 #[test]
 fn direct_geometry_reports_invalid_instance_id() {
     let device = Device::new().unwrap();
-    let mut b = SceneBuilder::new(&device, false).unwrap();
+    let mut b = SceneBuilder::new(&device, Traversal::Fast).unwrap();
     b.attach(&unit_triangle_geometry(&device), 2).unwrap();
     let scene = b.commit().unwrap();
     let q = RayQuery::new([0.25, 0.25, 1.0], [0.0, 0.0, -1.0], 0.0, f32::INFINITY, 0.0);
@@ -102,7 +102,7 @@ fn direct_geometry_reports_invalid_instance_id() {
 #[test]
 fn rays_embree_would_abort_on_are_misses() {
     let device = Device::new().unwrap();
-    let mut b = SceneBuilder::new(&device, false).unwrap();
+    let mut b = SceneBuilder::new(&device, Traversal::Fast).unwrap();
     b.attach(&unit_triangle_geometry(&device), 0).unwrap();
     let scene = b.commit().unwrap();
     let good = RayQuery::new([0.25, 0.25, 1.0], [0.0, 0.0, -1.0], 0.0, f32::INFINITY, 0.0);
