@@ -1,27 +1,36 @@
 //! The rendering loop: rayon over tiles, deterministic per-pixel streams.
 //!
-//! Each pixel draws every random number it uses from its own PCG32 stream,
-//! `Rng::for_pixel(seed, x, y, width)`: first the stratified film positions,
-//! lens positions and shutter times of all its samples (the latter two
-//! shuffled against the first), then whatever the integrator asks for. Tiles accumulate into
-//! private [`FilmTile`]s that are merged in tile order, so the image is
-//! bit-identical for the same seed whatever the number of threads.
+//! Sample `i` of pixel `(x, y)` is a pure function of `(seed, x, y, i)`
+//! ([`camera_sample`]): its film position is point `i` of an Owen-scrambled
+//! (0,2)-sequence (Sobol dimensions 0 and 1) of the pixel, so every power-of-two
+//! prefix of a pixel's samples is stratified; lens position and shutter time come
+//! from independently scrambled and shuffled sequences; the path draws from its
+//! own PCG32 stream `Rng::new(hash(seed, x, y), i)`. Sample 0 of every pixel is
+//! the pixel centre, so a 1-spp render traces rays through pixel centres as the
+//! course asks (whatever the spp, nothing needs to know it in advance). Any range
+//! of sample indices can therefore be rendered on its own ([`render_samples`]):
+//! passes, shards and resumed renders are ranges `[a, b)`. Tiles accumulate into
+//! private [`FilmTile`]s whose fixed-point sums add exactly, so the image is
+//! bit-identical for the same seed whatever the number of threads, passes or shards.
 //!
 //! Counters: integrators count every ray they trace (camera ray included) in
 //! `RenderStats::rays`; the loop counts the samples it drops because their
 //! radiance is NaN or infinite (the pixel averages the remaining ones).
 
-use crate::camera::{Camera, CameraDesc, CameraError, CameraSample, stratified_samples};
+use crate::camera::{Camera, CameraDesc, CameraError, CameraSample};
 use crate::film::{self, Film, FilmTile, Filter, OutputError};
 use crate::geometry::Ray;
 use crate::integrator::{Integrator, RenderContext, RenderStats};
 use crate::light::{Emitter, LightSet};
-use crate::math::{Rng, is_finite3};
+use crate::math::rng::splitmix64;
+use crate::math::{Rng, is_finite3, sobol};
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use std::io::IsTerminal;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Side of the square tiles the image is cut into, in pixels.
@@ -77,6 +86,10 @@ pub struct RenderedImage {
     pub pixels: Vec<Vec3>,
     /// Samples per pixel actually taken.
     pub spp: u32,
+    /// Progressive passes the samples were taken in (1 for [`render_camera`]).
+    pub passes: u32,
+    /// True when the render was interrupted before its target.
+    pub partial: bool,
     pub seconds: f64,
     pub stats: RenderStats,
     /// Traversal backend name (`embree`, `bvh`, `brute`).
@@ -85,7 +98,8 @@ pub struct RenderedImage {
 }
 
 impl RenderedImage {
-    /// `rendered NAME WxH spp=N seconds=S msamples_per_s=X rays=R mrays_per_s=Y backend=B`:
+    /// `rendered NAME WxH spp=N seconds=S msamples_per_s=X rays=R mrays_per_s=Y backend=B passes=P`
+    /// (then ` partial` when interrupted, ` nonfinite_samples=K` when some were dropped):
     /// wall-clock render seconds (no parsing, building or writing), samples
     /// (pixels × spp) and traced rays (camera, bounce and shadow rays) per second.
     pub fn summary(&self) -> String {
@@ -109,6 +123,10 @@ impl RenderedImage {
             per_second(self.stats.rays as f64),
             self.backend
         );
+        line += &format!(" passes={}", self.passes);
+        if self.partial {
+            line += " partial";
+        }
         if self.stats.nonfinite_samples > 0 {
             line += &format!(" nonfinite_samples={}", self.stats.nonfinite_samples);
         }
@@ -164,7 +182,33 @@ pub fn scene_lights(scene: &Scene) -> LightSet {
     LightSet::new(&scene.lights, &emitters)
 }
 
-/// Renders `camera` of `ctx.scene` with `integrator`.
+/// A rayon pool of `threads` workers (`None` or `Some(0)`: all cores).
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, RenderError> {
+    let threads = threads
+        .filter(|&n| n > 0)
+        .unwrap_or_else(rayon::current_num_threads);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| RenderError::ThreadPool {
+            threads,
+            message: e.to_string(),
+        })
+}
+
+/// A progress bar on stderr when `show` and stderr is a terminal, else hidden.
+pub fn progress_bar(show: bool, len: u64, template: &str) -> indicatif::ProgressBar {
+    if !show || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(template) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}
+
+/// Renders `camera` of `ctx.scene` with `integrator`: samples `0..spp` of every pixel, in one pass.
 pub fn render_camera(
     ctx: &RenderContext<'_>,
     camera: &CameraDesc,
@@ -175,59 +219,32 @@ pub fn render_camera(
     let spp = options.spp.unwrap_or(camera.samples).max(1);
     let start = Instant::now();
     let mut film = Film::new(cam.width, cam.height, options.filter);
-    let tiles = film.tiles(TILE_SIZE);
-
-    let threads = options
-        .threads
-        .filter(|&n| n > 0)
-        .unwrap_or_else(rayon::current_num_threads);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| RenderError::ThreadPool {
-            threads,
-            message: e.to_string(),
-        })?;
-
-    let bar = if options.progress && std::io::stderr().is_terminal() {
-        let bar = indicatif::ProgressBar::new(tiles.len() as u64);
-        if let Ok(style) = indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:32}] {pos}/{len} tiles, {elapsed} elapsed, ETA {eta}",
-        ) {
-            bar.set_style(style.progress_chars("=> "));
-        }
-        bar.set_message(camera.image_name.clone());
-        bar
-    } else {
-        indicatif::ProgressBar::hidden()
+    let pool = thread_pool(options.threads)?;
+    let bar = progress_bar(
+        options.progress,
+        film.tiles(TILE_SIZE).len() as u64,
+        "{msg} [{bar:32}] {pos}/{len} tiles, {elapsed} elapsed, ETA {eta}",
+    );
+    bar.set_message(camera.image_name.clone());
+    let never = AtomicBool::new(false);
+    let job = SampleJob {
+        ctx,
+        cam: &cam,
+        integrator,
+        seed: options.seed,
     };
-
-    let results: Vec<(FilmTile, RenderStats)> = pool.install(|| {
-        tiles
-            .par_iter()
-            .map(|&rect| {
-                let mut tile = film.tile(rect);
-                let stats = render_tile(ctx, &cam, integrator, options.seed, spp, &mut tile);
-                bar.inc(1);
-                (tile, stats)
-            })
-            .collect()
-    });
+    let stats = job
+        .render(0..spp, &mut film, &pool, &never, &|| bar.inc(1))
+        .unwrap_or_default();
     bar.finish_and_clear();
-
-    let mut stats = RenderStats::default();
-    for (tile, s) in &results {
-        film.merge(tile);
-        stats.rays += s.rays;
-        stats.nonfinite_samples += s.nonfinite_samples;
-        stats.camera_back_faces += s.camera_back_faces;
-    }
     let image = RenderedImage {
         name: camera.image_name.clone(),
         width: cam.width,
         height: cam.height,
         pixels: film.resolve(),
         spp,
+        passes: 1,
+        partial: false,
         seconds: start.elapsed().as_secs_f64(),
         stats,
         backend: ctx.accel.name(),
@@ -240,6 +257,51 @@ pub fn render_camera(
         }
     }
     Ok(image)
+}
+
+/// What a range of samples is rendered with: the scene, camera, integrator and seed.
+pub struct SampleJob<'a> {
+    pub ctx: &'a RenderContext<'a>,
+    pub cam: &'a Camera,
+    pub integrator: &'a dyn Integrator,
+    pub seed: u64,
+}
+
+impl SampleJob<'_> {
+    /// Adds samples `samples` (indices `[a, b)`) of every pixel to `film`, tile by
+    /// tile on `pool`, calling `on_tile` after each tile. Returns `None`, leaving
+    /// `film` untouched, when `stop` is raised before the range is done (checked
+    /// before every pixel, so a stop takes effect within one pixel's samples).
+    pub fn render(
+        &self,
+        samples: Range<u32>,
+        film: &mut Film,
+        pool: &rayon::ThreadPool,
+        stop: &AtomicBool,
+        on_tile: &(dyn Fn() + Sync),
+    ) -> Option<RenderStats> {
+        let tiles = film.tiles(TILE_SIZE);
+        let results: Option<Vec<(FilmTile, RenderStats)>> = pool.install(|| {
+            tiles
+                .par_iter()
+                .map(|&rect| {
+                    let mut tile = film.tile(rect);
+                    let stats = render_tile(self, samples.clone(), &mut tile, stop)?;
+                    on_tile();
+                    Some((tile, stats))
+                })
+                .collect()
+        });
+        let results = results.filter(|_| !stop.load(Ordering::Relaxed))?;
+        let mut stats = RenderStats::default();
+        for (tile, s) in &results {
+            film.merge(tile);
+            stats.rays += s.rays;
+            stats.nonfinite_samples += s.nonfinite_samples;
+            stats.camera_back_faces += s.camera_back_faces;
+        }
+        Some(stats)
+    }
 }
 
 /// Camera samples handed to the integrator at once: whole pixels are gathered
@@ -281,72 +343,57 @@ impl SampleBatch {
     }
 }
 
-/// Renders every pixel of `tile.rect`. Each pixel's stream draws its camera
-/// samples and one seed per sample; each sample's path then has a stream of
-/// its own, so the image depends neither on the thread count nor on how the
-/// integrator batches rays.
+/// The per-pixel hash every stream and scramble of pixel `(x, y)` derives from.
+fn pixel_hash(seed: u64, x: u32, y: u32) -> u64 {
+    splitmix64(seed ^ splitmix64((y as u64) << 32 | x as u64))
+}
+
+/// The hash's `k`-th derived 32-bit seed (`k` picks a purpose).
+fn sub_seed(h: u64, k: u64) -> u32 {
+    splitmix64(h ^ k.wrapping_mul(0xA24B_AED4_963E_E407)) as u32
+}
+
+/// Camera sample `i` of the pixel with hash `h` and the seed of its path's stream:
+/// the film offset is point `i` of the pixel's scrambled (0,2)-sequence (point 0
+/// is the centre), lens and time come from independent shuffled sequences.
+pub fn camera_sample(h: u64, i: u32) -> (CameraSample, u64) {
+    let film = sobol::centred_point(i, [sub_seed(h, 0), sub_seed(h, 1)]);
+    let lens = sobol::shuffled_point(i, [sub_seed(h, 2), sub_seed(h, 3), sub_seed(h, 4)]);
+    let time = sobol::shuffled_1d(i, [sub_seed(h, 5), sub_seed(h, 6)]);
+    let path_seed = splitmix64(h ^ 0x5851_F42D_4C95_7F2D);
+    (CameraSample { film, lens, time }, path_seed)
+}
+
+/// Renders samples `samples` of every pixel of `tile.rect`; `None` when `stop`
+/// was raised. Every sample's path has a stream of its own, so the image depends
+/// neither on the thread count nor on how the integrator batches rays.
 fn render_tile(
-    ctx: &RenderContext<'_>,
-    cam: &Camera,
-    integrator: &dyn Integrator,
-    seed: u64,
-    spp: u32,
+    job: &SampleJob<'_>,
+    samples: Range<u32>,
     tile: &mut FilmTile,
-) -> RenderStats {
+    stop: &AtomicBool,
+) -> Option<RenderStats> {
     let mut stats = RenderStats::default();
-    let n = spp as usize;
-    let (mut film_samples, mut lens_samples) = (Vec::with_capacity(n), Vec::with_capacity(n));
-    let mut times = Vec::with_capacity(n);
     let mut batch = SampleBatch::default();
     let rect = tile.rect;
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
-            let mut rng = Rng::for_pixel(seed, x, y, cam.width);
-            stratified_samples(spp, &mut rng, &mut film_samples);
-            // Lens positions and shutter times are stratified too, and shuffled
-            // so that they are not correlated with the film positions.
-            if spp == 1 {
-                // (A single film sample is the pixel centre; the lens still needs a random point.)
-                lens_samples.clear();
-                lens_samples.push(rng.next_2d());
-            } else {
-                stratified_samples(spp, &mut rng, &mut lens_samples);
-                shuffle(&mut lens_samples, &mut rng);
+            if stop.load(Ordering::Relaxed) {
+                return None;
             }
-            times.clear();
-            times.extend(
-                (0..spp).map(|i| ((i as f32 + rng.next_f32()) / spp as f32).min(ONE_MINUS_EPS)),
-            );
-            shuffle(&mut times, &mut rng);
-            let path_seed = (rng.next_u32() as u64) << 32 | rng.next_u32() as u64;
+            let h = pixel_hash(job.seed, x, y);
             let pixel = Vec2::new(x as f32, y as f32);
-            for (i, ((&film, &lens), &time)) in film_samples
-                .iter()
-                .zip(&lens_samples)
-                .zip(&times)
-                .enumerate()
-            {
-                let sample = CameraSample { film, lens, time };
-                batch.rays.push(cam.generate_ray(x, y, &sample));
+            for i in samples.clone() {
+                let (sample, path_seed) = camera_sample(h, i);
+                batch.rays.push(job.cam.generate_ray(x, y, &sample));
                 batch.rngs.push(Rng::new(path_seed, i as u64));
-                batch.film.push(pixel + film);
+                batch.film.push(pixel + sample.film);
             }
             if batch.rays.len() >= BATCH_RAYS {
-                batch.flush(ctx, integrator, tile, &mut stats);
+                batch.flush(job.ctx, job.integrator, tile, &mut stats);
             }
         }
     }
-    batch.flush(ctx, integrator, tile, &mut stats);
-    stats
-}
-
-/// The largest `f32` below 1.
-const ONE_MINUS_EPS: f32 = 1.0 - f32::EPSILON / 2.0;
-
-/// Fisher–Yates shuffle driven by the pixel's stream.
-fn shuffle<T>(v: &mut [T], rng: &mut Rng) {
-    for i in (1..v.len()).rev() {
-        let j = ((rng.next_u32() as u64 * (i as u64 + 1)) >> 32) as usize;
-        v.swap(i, j);
-    }
+    batch.flush(job.ctx, job.integrator, tile, &mut stats);
+    Some(stats)
 }

@@ -4,8 +4,8 @@
 //! top-left corner of the image, pixel `(i, j)` covers `[i, i+1) × [j, j+1)` and
 //! its centre is `(i + 0.5, j + 0.5)`. A pixel's value is `Σ w·L / Σ w` over the
 //! samples within the filter's reach of its centre; a pixel no sample reached is
-//! black. Tiles accumulate privately ([`FilmTile`]) and are merged into the
-//! [`Film`] in a fixed order, so the result does not depend on thread scheduling.
+//! black. Sums are kept in fixed point (integers, see [`to_fixed`]), so tiles,
+//! passes and shards can be added in any order and give the same bits.
 
 use glam::{Vec2, Vec3};
 
@@ -80,6 +80,32 @@ impl Rect {
     }
 }
 
+/// Fixed-point scale of the sums: values are stored as integer multiples of `2^-32`.
+pub const FIXED_SCALE: f64 = (1u64 << 32) as f64;
+
+/// Largest magnitude a sample's weighted radiance (or weight) may have; larger
+/// values are clamped to it before conversion, so that no sum can overflow
+/// (`2^48 · 2^32 = 2^80` per sample leaves room for `2^47` samples per pixel).
+pub const FIXED_LIMIT: f32 = (1u64 << 48) as f32;
+
+/// Converts `v` to fixed point (multiples of `2^-32`, rounded to nearest, clamped
+/// to `±FIXED_LIMIT`; NaN counts as 0). Exact function of the bits of `v`.
+#[inline]
+pub fn to_fixed(v: f32) -> i128 {
+    let v = if v.is_nan() {
+        0.0
+    } else {
+        v.clamp(-FIXED_LIMIT, FIXED_LIMIT)
+    };
+    // f32 × 2^32 is exact in f64; the rounding is the only step and is deterministic.
+    (v as f64 * FIXED_SCALE).round() as i128
+}
+
+/// One pixel's fixed-point sums: weighted red, green, blue and the weight sum,
+/// each an integer multiple of `2^-32`. Integer addition is associative, so the
+/// sums do not depend on the order samples, tiles, passes or shards are added in.
+pub type PixelSums = [i128; 4];
+
 /// Weighted sums for a rectangle of pixels, filled by one thread.
 #[derive(Clone, Debug)]
 pub struct FilmTile {
@@ -88,8 +114,16 @@ pub struct FilmTile {
     /// The pixels its samples may reach (`rect` grown by the filter margin, clipped).
     bounds: Rect,
     filter: Filter,
-    sum: Vec<Vec3>,
-    weight: Vec<f32>,
+    sums: Vec<PixelSums>,
+}
+
+/// Adds `w·l` and `w` to a pixel's sums.
+#[inline]
+fn splat(sums: &mut PixelSums, l: Vec3, w: f32) {
+    sums[0] += to_fixed(l.x * w);
+    sums[1] += to_fixed(l.y * w);
+    sums[2] += to_fixed(l.z * w);
+    sums[3] += to_fixed(w);
 }
 
 impl FilmTile {
@@ -102,8 +136,7 @@ impl FilmTile {
             let x = (pos.x.floor() as i64).clamp(b.x0 as i64, b.x1 as i64 - 1) as u32;
             let y = (pos.y.floor() as i64).clamp(b.y0 as i64, b.y1 as i64 - 1) as u32;
             let i = (y - b.y0) as usize * bw + (x - b.x0) as usize;
-            self.sum[i] += l;
-            self.weight[i] += 1.0;
+            splat(&mut self.sums[i], l, 1.0);
             return;
         }
         let m = self.filter.margin() as i64 + 1;
@@ -114,22 +147,31 @@ impl FilmTile {
                 let w = self.filter.weight(pos - centre);
                 if w > 0.0 {
                     let i = (y as u32 - b.y0) as usize * bw + (x as u32 - b.x0) as usize;
-                    self.sum[i] += l * w;
-                    self.weight[i] += w;
+                    splat(&mut self.sums[i], l, w);
                 }
             }
         }
     }
 }
 
-/// The whole image's weighted sums.
-#[derive(Clone, Debug)]
+/// Why two films cannot be added.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum FilmMismatch {
+    #[error("resolution {0}x{1} differs from {2}x{3}")]
+    Size(u32, u32, u32, u32),
+    #[error("the reconstruction filters differ")]
+    Filter,
+    #[error("{got} pixel sums given, {want} needed")]
+    Length { got: usize, want: usize },
+}
+
+/// The whole image's weighted sums, in fixed point ([`PixelSums`]): 64 bytes a pixel.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     pub width: u32,
     pub height: u32,
     filter: Filter,
-    sum: Vec<Vec3>,
-    weight: Vec<f32>,
+    sums: Vec<PixelSums>,
 }
 
 impl Film {
@@ -140,14 +182,62 @@ impl Film {
             width,
             height,
             filter,
-            sum: vec![Vec3::ZERO; n],
-            weight: vec![0.0; n],
+            sums: vec![[0; 4]; n],
         }
+    }
+
+    /// A film holding the given sums (row-major, `width × height` of them).
+    pub fn from_sums(
+        width: u32,
+        height: u32,
+        filter: Filter,
+        sums: Vec<PixelSums>,
+    ) -> Result<Self, FilmMismatch> {
+        let want = width as usize * height as usize;
+        if sums.len() != want {
+            return Err(FilmMismatch::Length {
+                got: sums.len(),
+                want,
+            });
+        }
+        Ok(Film {
+            width,
+            height,
+            filter,
+            sums,
+        })
+    }
+
+    /// The per-pixel sums, row-major from the top-left pixel.
+    pub fn sums(&self) -> &[PixelSums] {
+        &self.sums
     }
 
     /// The reconstruction filter.
     pub fn filter(&self) -> Filter {
         self.filter
+    }
+
+    /// Adds every pixel sum of `other` (same size and filter): exact, so films
+    /// may be added in any order and give the same bits.
+    pub fn add(&mut self, other: &Film) -> Result<(), FilmMismatch> {
+        if (self.width, self.height) != (other.width, other.height) {
+            return Err(FilmMismatch::Size(
+                other.width,
+                other.height,
+                self.width,
+                self.height,
+            ));
+        }
+        if self.filter != other.filter {
+            return Err(FilmMismatch::Filter);
+        }
+        for (a, b) in self.sums.iter_mut().zip(&other.sums) {
+            for k in 0..4 {
+                a[k] += b[k];
+            }
+        }
+        Ok(())
     }
 
     /// The image cut into tiles of `size × size` pixels (smaller at the right and
@@ -188,20 +278,20 @@ impl Film {
             rect,
             bounds,
             filter: self.filter,
-            sum: vec![Vec3::ZERO; n],
-            weight: vec![0.0; n],
+            sums: vec![[0; 4]; n],
         }
     }
 
-    /// Adds a finished tile's sums. Merge tiles in a fixed order for reproducible sums.
+    /// Adds a finished tile's sums (exact: tiles may be merged in any order).
     pub fn merge(&mut self, tile: &FilmTile) {
         let b = tile.bounds;
         for y in b.y0..b.y1 {
             for x in b.x0..b.x1 {
                 let t = (y - b.y0) as usize * b.width() as usize + (x - b.x0) as usize;
                 let f = y as usize * self.width as usize + x as usize;
-                self.sum[f] += tile.sum[t];
-                self.weight[f] += tile.weight[t];
+                for k in 0..4 {
+                    self.sums[f][k] += tile.sums[t][k];
+                }
             }
         }
     }
@@ -218,12 +308,20 @@ impl Film {
         self.merge(&tile);
     }
 
-    /// The filtered image, row-major from the top-left pixel (linear radiance).
+    /// The filtered image, row-major from the top-left pixel (linear radiance):
+    /// each pixel is its weighted sum over its weight sum, divided in `f64`.
     pub fn resolve(&self) -> Vec<Vec3> {
-        self.sum
+        self.sums
             .iter()
-            .zip(&self.weight)
-            .map(|(&s, &w)| if w > 0.0 { s / w } else { Vec3::ZERO })
+            .map(|s| {
+                if s[3] > 0 {
+                    let w = s[3] as f64;
+                    let c = |k: usize| (s[k] as f64 / w) as f32;
+                    Vec3::new(c(0), c(1), c(2))
+                } else {
+                    Vec3::ZERO
+                }
+            })
             .collect()
     }
 }
@@ -243,6 +341,45 @@ mod tests {
         assert_eq!(img[5], Vec3::ONE);
         assert_eq!(img[0], Vec3::ZERO);
         assert_eq!(img[4], Vec3::ZERO);
+    }
+
+    #[test]
+    fn sums_are_exact_in_any_order() {
+        let mut rng = crate::math::Rng::new(9, 1);
+        let samples: Vec<(Vec2, Vec3)> = (0..200)
+            .map(|_| {
+                let p = rng.next_2d() * Vec2::new(4.0, 3.0);
+                let l = Vec3::new(rng.next_f32() * 1e4, rng.next_f32() * 1e-4, rng.next_f32());
+                (p, l)
+            })
+            .collect();
+        let run = |order: &mut dyn Iterator<Item = &(Vec2, Vec3)>| {
+            let mut film = Film::new(4, 3, Filter::GAUSSIAN);
+            for &(p, l) in order {
+                film.add_sample(p, l);
+            }
+            film
+        };
+        let forward = run(&mut samples.iter());
+        let backward = run(&mut samples.iter().rev());
+        // f32 sums would differ in their last bits here; fixed-point ones cannot.
+        assert_eq!(forward, backward);
+        let (a, b) = samples.split_at(77);
+        let mut split = run(&mut b.iter());
+        split.add(&run(&mut a.iter())).unwrap();
+        assert_eq!(split, forward);
+        assert!(split.add(&Film::new(3, 3, Filter::GAUSSIAN)).is_err());
+        assert!(split.add(&Film::new(4, 3, Filter::Box)).is_err());
+    }
+
+    #[test]
+    fn fixed_point_conversion_is_clamped_and_rounds_to_nearest() {
+        assert_eq!(to_fixed(1.0), 1 << 32);
+        assert_eq!(to_fixed(-0.5), -(1 << 31));
+        assert_eq!(to_fixed(f32::NAN), 0);
+        assert_eq!(to_fixed(f32::INFINITY), 1i128 << 80);
+        assert_eq!(to_fixed(1e-10), 0);
+        assert_eq!(to_fixed(3e-10), 1);
     }
 
     #[test]

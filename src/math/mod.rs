@@ -9,6 +9,7 @@ pub mod distribution;
 pub mod fast;
 pub mod frame;
 pub mod rng;
+pub mod sobol;
 pub mod warp;
 
 pub use distribution::{AliasTable, Distribution1D, Distribution2D};
