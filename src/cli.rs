@@ -1,4 +1,4 @@
-//! The command line: `check`, `crosscheck`, `bench`, `render`.
+//! The command line: `check`, `crosscheck`, `bench`, `render`, `merge`, `compare`.
 //!
 //! Exit codes: 0 success, 1 bad input or failed check, 2 usage error (clap).
 //! No input may make Ember panic; a panic that slips through is reported as an
@@ -12,7 +12,7 @@ use crate::integrator::debug::{Debug, DebugMode};
 use crate::integrator::path::{PathOverrides, PathTracer, Roulette};
 use crate::integrator::whitted::Whitted;
 use crate::integrator::{Integrator, IntegratorDesc, PathTracingParams, RenderContext};
-use crate::render::{self, RenderOptions};
+use crate::render;
 use crate::scene::{self, LoadOptions, LoadedScene, Scene};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -62,6 +62,19 @@ pub enum Command {
     },
     /// Render every camera of a scene (or one, with --camera).
     Render(RenderArgs),
+    /// Add the parts of a split render (shards, or runs over other sample
+    /// ranges) into one image, bit-identical to a single run.
+    Merge {
+        /// The parts' images (each with its `.ember` render state beside it).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// The merged image (its state is written beside it).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Accept parts that leave sample ranges missing.
+        #[arg(long)]
+        allow_partial: bool,
+    },
     /// Compare a render with a reference by block-averaged relative error
     /// (the figures of shared/tools/imgcmp.py); exit 1 when a bound is exceeded.
     Compare {
@@ -137,6 +150,19 @@ pub struct RenderArgs {
     /// Treat scene warnings as errors.
     #[arg(long)]
     pub strict: bool,
+    /// Time budget per camera (e.g. 90s, 2m): progressive passes, stopping on a
+    /// whole pass before the budget would be overrun (with --spp, whichever comes first).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Write the image (and its render state) at least this often (e.g. 30s).
+    #[arg(long)]
+    pub checkpoint: Option<String>,
+    /// Continue the render whose image (with its `.ember` state beside it) is this file.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Render the K-th (0-based) of N equal sample ranges of every pixel, e.g. 0/4.
+    #[arg(long)]
+    pub shard: Option<String>,
 }
 
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
@@ -191,6 +217,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             traversal,
         } => bench(&scene, backend, traversal, rays, seed, threads),
         Command::Render(args) => render(&args),
+        Command::Merge {
+            parts,
+            out,
+            allow_partial,
+        } => crate::job::cli::merge(&parts, &out, allow_partial),
         Command::Compare {
             image,
             reference,
@@ -317,6 +348,7 @@ fn build_accel(
 }
 
 fn render(args: &RenderArgs) -> anyhow::Result<i32> {
+    let job = crate::job::cli::JobArgs::parse(args)?;
     let mut loaded = load_scene(&args.scene, args.strict)?;
     if let Some(s) = args.scale {
         anyhow::ensure!(
@@ -330,7 +362,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
     }
     loaded.scene.backface_culling |= args.cull_backfaces;
     let scene = &loaded.scene;
-    let cameras: Vec<&CameraDesc> = match &args.camera {
+    let wanted = job.camera_id(args);
+    let cameras: Vec<&CameraDesc> = match &wanted {
         Some(id) => {
             let found: Vec<_> = scene.cameras.iter().filter(|c| &c.id == id).collect();
             anyhow::ensure!(
@@ -354,27 +387,42 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         accel: accel.as_ref(),
         lights: &lights,
     };
-    let options = RenderOptions {
-        threads: args.threads,
-        seed: args.seed,
-        spp: args.spp,
-        ..Default::default()
-    };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| anyhow::anyhow!("cannot create output folder {}: {e}", args.out.display()))?;
+    let interrupt = crate::job::signals::Interrupt::install(vec![args.out.clone()])?;
     for camera in cameras {
         let integrator = make_integrator(args, camera, scene.max_recursion_depth)?;
-        let image = render::render_camera(&ctx, camera, integrator.as_ref(), &options)?;
-        let written = image.write(&args.out)?;
-        println!("{}", image.summary());
-        if let Some(w) = image.back_face_warning() {
-            eprintln!("warning: {w}");
-        }
-        for path in written {
-            println!("wrote {}", path.display());
+        let code = job.render_camera(
+            args,
+            &ctx,
+            camera,
+            integrator.as_ref(),
+            &render_options_text(args, ctx.accel.name()),
+            &interrupt,
+        )?;
+        if code != 0 {
+            return Ok(code);
         }
     }
     Ok(0)
+}
+
+/// The options that change the image, as text for the render state (a resume
+/// or merge refuses parts whose text differs).
+fn render_options_text(args: &RenderArgs, backend: &str) -> String {
+    format!(
+        "backend={backend} traversal={:?} cull_backfaces={} scale={:?} integrator={:?} \
+         max_depth={:?} nee={:?} rr={:?} sampling={:?} rr_rule={:?}",
+        args.traversal,
+        args.cull_backfaces,
+        args.scale.map(f32::to_bits),
+        args.integrator,
+        args.max_depth,
+        path_overrides(args).nee,
+        path_overrides(args).rr,
+        args.sampling,
+        args.rr_rule,
+    )
 }
 
 /// The path-tracer overrides given on the command line.
@@ -404,7 +452,7 @@ fn path_overrides(args: &RenderArgs) -> PathOverrides {
     }
 }
 
-fn make_integrator(
+pub(crate) fn make_integrator(
     args: &RenderArgs,
     camera: &CameraDesc,
     scene_depth: u32,

@@ -16,6 +16,7 @@ pub mod compare;
 pub mod film;
 pub mod geometry;
 pub mod integrator;
+pub mod job;
 pub mod light;
 pub mod material;
 pub mod math;

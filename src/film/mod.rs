@@ -19,7 +19,7 @@ pub mod accumulate;
 pub mod output;
 pub mod tonemap;
 
-pub use accumulate::{Film, FilmTile, Filter};
+pub use accumulate::{Film, FilmTile, Filter, PixelSums};
 pub use output::{OutputError, write_image};
 
 /// Display gamma applied after tone mapping.

@@ -255,7 +255,7 @@ fn temp_path(path: &Path) -> PathBuf {
 }
 
 /// Creates a temporary file beside `path`, lets `write` fill it, then renames it to `path`.
-fn atomic_write(
+pub(crate) fn atomic_write(
     path: &Path,
     write: impl FnOnce(&mut fs::File) -> Result<(), String>,
 ) -> Result<(), OutputError> {
@@ -267,7 +267,7 @@ fn atomic_write(
 }
 
 /// Lets `write` create and fill the temporary file at the given path, then renames it.
-fn atomic_write_path(
+pub(crate) fn atomic_write_path(
     path: &Path,
     write: impl FnOnce(&Path) -> Result<(), String>,
 ) -> Result<(), OutputError> {

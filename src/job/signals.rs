@@ -1,0 +1,117 @@
+//! SIGINT and SIGTERM: the first raises a stop flag that the render loop polls
+//! (it stops within one pixel's samples, well under a second, and the caller
+//! writes what it has); the second exits at once, removing this process's
+//! temporary output files first.
+
+use signal_hook::consts::{SIGINT, SIGTERM};
+use signal_hook::iterator::Signals;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
+
+/// The stop flag and the signal that raised it.
+#[derive(Clone, Debug, Default)]
+pub struct Interrupt {
+    stop: Arc<AtomicBool>,
+    signal: Arc<AtomicI32>,
+}
+
+impl Interrupt {
+    /// A flag no signal raises (for library use and tests).
+    pub fn manual() -> Self {
+        Self::default()
+    }
+
+    /// Listens for SIGINT and SIGTERM on a thread of its own. On a second
+    /// signal, temporary files of this process in `temp_dirs` are removed and
+    /// the process exits with `128 + signal`.
+    pub fn install(temp_dirs: Vec<PathBuf>) -> std::io::Result<Self> {
+        let me = Self::default();
+        let mut signals = Signals::new([SIGINT, SIGTERM])?;
+        let (stop, signal) = (me.stop.clone(), me.signal.clone());
+        std::thread::Builder::new()
+            .name("ember-signals".into())
+            .spawn(move || {
+                for sig in signals.forever() {
+                    if stop.swap(true, Ordering::SeqCst) {
+                        for dir in &temp_dirs {
+                            remove_own_temporaries(dir);
+                        }
+                        eprintln!("interrupted again: exiting now");
+                        std::process::exit(128 + sig);
+                    }
+                    signal.store(sig, Ordering::SeqCst);
+                    eprintln!(
+                        "interrupted: finishing with the samples so far (again to quit at once)"
+                    );
+                }
+            })?;
+        Ok(me)
+    }
+
+    /// The flag the render loop polls.
+    pub fn flag(&self) -> &AtomicBool {
+        &self.stop
+    }
+
+    /// Raises the flag as if `signal` had arrived.
+    pub fn raise(&self, signal: i32) {
+        self.signal.store(signal, Ordering::SeqCst);
+        self.stop.store(true, Ordering::SeqCst);
+    }
+
+    /// True once the flag is raised.
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+
+    /// The exit code for the signal received: 130 (SIGINT), 143 (SIGTERM), `None` without one.
+    pub fn exit_code(&self) -> Option<i32> {
+        match self.signal.load(Ordering::SeqCst) {
+            0 => self.stopped().then_some(130),
+            sig => Some(128 + sig),
+        }
+    }
+}
+
+/// Removes the temporary files this process left in `dir` (named
+/// `.NAME.tmp-PID-N` by [`crate::film::output`]). Errors are ignored: this runs
+/// on the way out.
+pub fn remove_own_temporaries(dir: &Path) {
+    let mark = format!(".tmp-{}-", std::process::id());
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.starts_with('.') && name.contains(&mark) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_this_process_temporaries_are_removed() {
+        let dir = std::env::temp_dir().join(format!("ember-sig-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mine = dir.join(format!(".a.exr.tmp-{}-3", std::process::id()));
+        let other = dir.join(".a.exr.tmp-1-3");
+        let kept = dir.join("a.exr");
+        for p in [&mine, &other, &kept] {
+            std::fs::write(p, "x").unwrap();
+        }
+        remove_own_temporaries(&dir);
+        let (m, o, k) = (mine.exists(), other.exists(), kept.exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(!m && o && k);
+        let i = Interrupt::manual();
+        assert_eq!(i.exit_code(), None);
+        i.raise(SIGTERM);
+        assert!(i.stopped());
+        assert_eq!(i.exit_code(), Some(143));
+    }
+}
