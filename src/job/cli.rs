@@ -197,14 +197,15 @@ impl JobArgs {
     }
 }
 
-/// Writes the image of `state` (EXR and PNG, or whatever its name says) and
-/// its sidecar into `out_dir`, each atomically; the state goes last, so an
-/// image never claims samples its state lacks.
+/// Writes the sidecar of `state` and then its image (EXR and PNG, or whatever
+/// its name says) into `out_dir`, each atomically. The state goes first: when
+/// it cannot be written, the image is left as it was too.
 pub fn write_outputs(
     out_dir: &Path,
     state: &RenderState,
     tonemap: Option<&Tonemap>,
 ) -> anyhow::Result<Vec<PathBuf>> {
+    let sidecar = state.write_for_image(&out_dir.join(&state.meta.image))?;
     let pixels = state.film.resolve();
     let mut written = film::write_image(
         out_dir,
@@ -214,7 +215,7 @@ pub fn write_outputs(
         &pixels,
         tonemap,
     )?;
-    written.push(state.write_for_image(&out_dir.join(&state.meta.image))?);
+    written.push(sidecar);
     Ok(written)
 }
 
