@@ -106,7 +106,11 @@ fn shards_merged_in_any_order_equal_one_run() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(foreign.status.code(), Some(1));
-    assert!(text(&foreign).contains("cornell_box.png"), "{}", text(&foreign));
+    assert!(
+        text(&foreign).contains("cornell_box.png"),
+        "{}",
+        text(&foreign)
+    );
     assert_eq!(fs::read(&out).unwrap(), before);
     let _ = fs::remove_dir_all(&d);
 }
