@@ -218,6 +218,14 @@ fn sigint_writes_a_partial_render_that_resumes_to_the_same_bits() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(same_files(&img, &image(&reference)));
+    let note = ember::job::exr::read_note(&img).unwrap().unwrap();
+    assert_eq!(
+        note,
+        format!(
+            "partial=0 samples=0-{target} state=cornell_box.exr.ember version={}",
+            env!("CARGO_PKG_VERSION")
+        )
+    );
 
     // A resume with other options says what differs and leaves the files alone.
     let before = fs::read(&img).unwrap();

@@ -10,7 +10,7 @@ use super::signals::Interrupt;
 use super::state::{JobMeta, RenderState, filter_text};
 use crate::camera::{Camera, CameraDesc};
 use crate::cli::RenderArgs;
-use crate::film::{self, Film, Filter, Tonemap};
+use crate::film::{Film, Filter, Tonemap};
 use crate::integrator::{Integrator, RenderContext};
 use crate::render::{self, RenderedImage, SampleJob};
 use anyhow::{Context, bail};
@@ -207,13 +207,21 @@ pub fn write_outputs(
 ) -> anyhow::Result<Vec<PathBuf>> {
     let sidecar = state.write_for_image(&out_dir.join(&state.meta.image))?;
     let pixels = state.film.resolve();
-    let mut written = film::write_image(
+    let note = format!(
+        "partial={} samples={} state={} version={}",
+        state.partial as u8,
+        state.done,
+        sidecar.file_name().unwrap_or_default().to_string_lossy(),
+        state.meta.version
+    );
+    let mut written = super::exr::write_image_with_note(
         out_dir,
         &state.meta.image,
         state.meta.width,
         state.meta.height,
         &pixels,
         tonemap,
+        &note,
     )?;
     written.push(sidecar);
     Ok(written)

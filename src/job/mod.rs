@@ -16,6 +16,7 @@
 //! - [`merge`]: combining parts, with its refusals.
 
 pub mod cli;
+pub mod exr;
 pub mod hash;
 pub mod merge;
 pub mod passes;
