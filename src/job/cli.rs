@@ -257,7 +257,7 @@ pub fn merge(parts: &[PathBuf], out: &Path, allow_partial: bool) -> anyhow::Resu
         .map(|p| RenderState::read_for_image(p))
         .collect::<Result<Vec<_>, _>>()?;
     let names: Vec<String> = parts.iter().map(|p| p.display().to_string()).collect();
-    let mut merged = merge::merge(&states, &names, allow_partial)?;
+    let mut merged = merge::merge_owned(states, &names, allow_partial)?;
     let name = out
         .file_name()
         .ok_or_else(|| anyhow::anyhow!("{}: not a file name", out.display()))?;
@@ -266,7 +266,9 @@ pub fn merge(parts: &[PathBuf], out: &Path, allow_partial: bool) -> anyhow::Resu
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let tonemap = states.first().and_then(|s| s.tonemap);
+    let tonemap = merged.tonemap;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
     let written = write_outputs(dir, &merged, tonemap.as_ref())?;
     println!(
         "merged {} parts into {} {}x{} samples={}{} seconds={:.3}",

@@ -28,11 +28,20 @@ pub fn merge(
     names: &[String],
     allow_partial: bool,
 ) -> Result<RenderState, MergeError> {
+    merge_owned(parts.to_vec(), names, allow_partial)
+}
+
+/// [`merge`], consuming the parts (no copy of the first part's sums).
+pub fn merge_owned(
+    parts: Vec<RenderState>,
+    names: &[String],
+    allow_partial: bool,
+) -> Result<RenderState, MergeError> {
     let name = |i: usize| names.get(i).cloned().unwrap_or_else(|| format!("part {i}"));
-    let first = parts.first().ok_or(MergeError::Empty)?;
-    let mut out = first.clone();
-    for (i, part) in parts.iter().enumerate().skip(1) {
-        let differences = first.meta.differences(&part.meta);
+    let mut parts = parts.into_iter();
+    let mut out = parts.next().ok_or(MergeError::Empty)?;
+    for (i, part) in parts.enumerate().map(|(i, p)| (i + 1, p)) {
+        let differences = out.meta.differences(&part.meta);
         if !differences.is_empty() {
             return Err(MergeError::Mismatch {
                 part: name(i),
