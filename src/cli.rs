@@ -1,4 +1,4 @@
-//! The command line: `check`, `crosscheck`, `bench`, `render`.
+//! The command line: `check`, `crosscheck`, `bench`, `render`, `merge`, `compare`.
 //!
 //! Exit codes: 0 success, 1 bad input or failed check, 2 usage error (clap).
 //! No input may make Ember panic; a panic that slips through is reported as an
@@ -17,26 +17,12 @@ use crate::integrator::backface_probe::{BackfaceChoice, choose_culling};
 use crate::integrator::path::{PathOverrides, Roulette};
 use crate::integrator::{self, IntegratorChoice, RenderContext};
 use crate::memory;
-use crate::render::{self, RenderOptions};
+use crate::render;
 use crate::scene::MAX_SAMPLES;
 use crate::scene::{self, LoadOptions, LoadedScene, Scene};
 use clap::{Parser, Subcommand};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-
-/// `println!` that ignores a closed or failing stdout.
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        let _ = writeln!(std::io::stdout(), $($arg)*);
-    }};
-}
-
-/// `eprintln!` that ignores a closed or failing stderr.
-macro_rules! tell {
-    ($($arg:tt)*) => {{
-        let _ = writeln!(std::io::stderr(), $($arg)*);
-    }};
-}
 
 /// Largest `--max-depth` that truncates paths; `u32::MAX` means never truncate.
 const MAX_DEPTH_FLAG: u32 = crate::integrator::path::MAX_BOUNCES;
@@ -126,6 +112,19 @@ pub enum Command {
     },
     /// Render every camera of a scene (or one, with --camera).
     Render(RenderArgs),
+    /// Add the parts of a split render (shards, or runs over other sample
+    /// ranges) into one image, bit-identical to a single run.
+    Merge {
+        /// The parts' images (each with its `.ember` render state beside it).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// The merged image (its state is written beside it).
+        #[arg(short, long)]
+        out: PathBuf,
+        /// Accept parts that leave sample ranges missing.
+        #[arg(long)]
+        allow_partial: bool,
+    },
     /// Compare a render with a reference by block-averaged relative error
     /// (the figures of shared/tools/imgcmp.py); exit 1 when a bound is exceeded.
     Compare {
@@ -210,6 +209,24 @@ pub struct RenderArgs {
     /// Treat scene warnings as errors.
     #[arg(long)]
     pub strict: bool,
+    /// Time budget per camera (e.g. 90s, 2m): progressive passes, stopping on a
+    /// whole pass before the budget would be overrun (with --spp, whichever comes first).
+    #[arg(long)]
+    pub time: Option<String>,
+    /// Write the image (and its render state) at least this often (e.g. 30s).
+    #[arg(long)]
+    pub checkpoint: Option<String>,
+    /// Continue the render whose image (with its `.ember` state beside it) is this file.
+    #[arg(long)]
+    pub resume: Option<PathBuf>,
+    /// Render the K-th (0-based) of N equal sample ranges of every pixel, e.g. 0/4.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Keep the render state (exact per-pixel sums, 64 bytes a pixel) beside
+    /// the image, so that it can be resumed or merged later. Implied by --time,
+    /// --checkpoint, --shard and --resume; an interrupted render always keeps it.
+    #[arg(long)]
+    pub keep_state: bool,
 }
 
 /// Where images go (`render`, and `check`, which verifies the same).
@@ -287,6 +304,11 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             bench(&scene, backend, traversal, rays, seed, threads)
         }
         Command::Render(args) => render(&args),
+        Command::Merge {
+            parts,
+            out,
+            allow_partial,
+        } => crate::job::cli::merge(&parts, &out, allow_partial),
         Command::Compare {
             image,
             reference,
@@ -459,6 +481,8 @@ fn build_accel(
 }
 
 fn render(args: &RenderArgs) -> anyhow::Result<i32> {
+    let request = job_request(args);
+    let job = crate::job::cli::JobArgs::parse(&request)?;
     let mut loaded = load_scene(&args.scene, args.strict)?;
     if let Some(s) = args.scale {
         anyhow::ensure!(
@@ -482,7 +506,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         tell!("note: {note}");
     }
     let scene = &loaded.scene;
-    let cameras: Vec<&CameraDesc> = match &args.camera {
+    let wanted = job.camera_id(&request);
+    let cameras: Vec<&CameraDesc> = match &wanted {
         Some(id) => {
             let found: Vec<_> = scene.cameras.iter().filter(|c| &c.id == id).collect();
             anyhow::ensure!(
@@ -527,12 +552,8 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         accel: accel.as_ref(),
         lights: &lights,
     };
-    let options = RenderOptions {
-        threads: args.threads,
-        seed: args.seed,
-        spp: args.spp,
-        ..Default::default()
-    };
+    let interrupt = crate::job::signals::Interrupt::install()?;
+    let options_text = render_options_text(args, ctx.accel.name(), scene.backface_culling);
     for (camera, target) in cameras.into_iter().zip(&targets) {
         let integrator = integrator::for_camera(
             args.integrator.unwrap_or_default(),
@@ -540,15 +561,16 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
             scene.max_recursion_depth,
             &path_overrides(args),
         )?;
-        let mut image = render::render_camera(&ctx, camera, integrator.as_ref(), &options)?;
-        image.name = target.name.clone();
-        let written = image.write(&target.dir)?;
-        say!("{}", image.summary());
-        if let Some(w) = image.back_face_warning() {
-            tell!("warning: {w}");
-        }
-        for path in written {
-            say!("wrote {}", path.display());
+        let code = job.render_camera(
+            &request,
+            &ctx,
+            (camera, target),
+            integrator.as_ref(),
+            &options_text,
+            &interrupt,
+        )?;
+        if code != 0 {
+            return Ok(code);
         }
     }
     Ok(0)
@@ -562,6 +584,41 @@ fn backface_choice(args: &RenderArgs) -> BackfaceChoice {
         BackfaceChoice::Keep
     } else {
         BackfaceChoice::Auto
+    }
+}
+
+/// The options that change the image, as text for the render state (a resume
+/// or merge refuses parts whose text differs). `cull_backfaces` is the choice
+/// in force (flag or probe).
+fn render_options_text(args: &RenderArgs, backend: &str, cull_backfaces: bool) -> String {
+    format!(
+        "backend={backend} traversal={:?} cull_backfaces={} scale={:?} integrator={:?} \
+         max_depth={:?} nee={:?} rr={:?} sampling={:?} rr_rule={:?}",
+        args.traversal,
+        cull_backfaces,
+        args.scale.map(f32::to_bits),
+        args.integrator,
+        args.max_depth,
+        path_overrides(args).nee,
+        path_overrides(args).rr,
+        args.sampling,
+        args.rr_rule,
+    )
+}
+
+/// The job side of the render flags.
+fn job_request(args: &RenderArgs) -> crate::job::cli::JobRequest {
+    crate::job::cli::JobRequest {
+        scene: args.scene.clone(),
+        camera: args.camera.clone(),
+        seed: args.seed,
+        threads: args.threads,
+        spp: args.spp,
+        time: args.time.clone(),
+        checkpoint: args.checkpoint.clone(),
+        resume: args.resume.clone(),
+        shard: args.shard.clone(),
+        keep_state: args.keep_state,
     }
 }
 

@@ -12,7 +12,7 @@
 //! | 4 | `scene` (the XML loader: builds the plain description the renderer sees) |
 //! | 5 | `integrator` |
 //! | 6 | `render` |
-//! | 7 | `diagnostics` (bench, crosscheck, their ray sets) |
+//! | 7 | `diagnostics` (bench, crosscheck, their ray sets), `job` (render state, passes, signals, shards, merge) |
 //! | 8 | `cli` |
 
 // `unsafe` lives only in the Embree wrapper (`accel::embree`), which opts back in.
@@ -21,6 +21,24 @@
 // `!(x > 0.0)` is the test we mean wherever it appears: it also rejects NaN,
 // which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+// Every line Ember prints goes through these: a closed or failing stdout or
+// stderr (`ember render … | head -1`) must never end a render.
+/// `println!` that ignores a closed or failing stdout.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// `eprintln!` that ignores a closed or failing stderr.
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 pub mod accel;
 pub mod bsdf;
@@ -31,6 +49,7 @@ pub mod diagnostics;
 pub mod film;
 pub mod geometry;
 pub mod integrator;
+pub mod job;
 pub mod light;
 pub mod material;
 pub mod math;

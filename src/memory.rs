@@ -13,10 +13,11 @@ pub const DEFAULT_SHARE: f64 = 0.75;
 /// Limit used when the machine's memory cannot be read (no `/proc/meminfo`).
 pub const FALLBACK_LIMIT: u64 = 4 << 30;
 
-/// Bytes per pixel of a rendered image: the film's sums and weights, the tiles
-/// collected before merging, the resolved radiance, the 8-bit copy and the
-/// encoders' buffers.
-pub const BYTES_PER_PIXEL: u64 = 64;
+/// Bytes per pixel of a rendered image: the film's exact fixed-point sums
+/// (`film::PixelSums`, 64 bytes), the tiles collected before merging (64),
+/// the render state's serialised copy (64), the resolved radiance (12), the
+/// 8-bit copy and the encoders' buffers (~20), rounded up.
+pub const BYTES_PER_PIXEL: u64 = 256;
 
 /// Bytes per sample of one pixel that a render thread keeps in flight: film,
 /// lens and time samples, the ray, its random stream and its radiance.
@@ -140,7 +141,7 @@ mod tests {
         let e = ensure_fits("render 32768×32768", huge, 16 << 30).unwrap_err();
         let msg = e.to_string();
         assert!(
-            msg.contains("64.0 GiB") && msg.contains("16.0 GiB"),
+            msg.contains("256.0 GiB") && msg.contains("16.0 GiB"),
             "{msg}"
         );
         assert!(ensure_fits("course", render_bytes(1920, 1080, 100, 2), 1 << 30).is_ok());

@@ -110,6 +110,7 @@ fn render_writes_exr_and_png_and_reports() {
         "seconds=",
         "msamples_per_s=",
         "backend=",
+        "passes=",
     ] {
         assert!(line.contains(key), "{key} missing in {line}");
     }
@@ -117,7 +118,7 @@ fn render_writes_exr_and_png_and_reports() {
         let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(meta.len() > 100, "{f} is too small");
     }
-    // No temporary files left behind.
+    // No temporary files left behind, and no render state without --keep-state.
     let names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())

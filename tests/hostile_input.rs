@@ -250,7 +250,7 @@ fn memory_hungry_commands_are_refused_with_the_figure_and_the_limit() {
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let err = stderr_of(&out);
     assert!(
-        err.contains("64.0 GiB") && err.contains("16.0 GiB") && err.contains("Camera 1"),
+        err.contains("256.0 GiB") && err.contains("16.0 GiB") && err.contains("Camera 1"),
         "{err}"
     );
     let scene = write_scene(&scene_with("", ONE_MESH), &[]);

@@ -225,6 +225,41 @@ pub fn write_image(
     pixels: &[Vec3],
     tonemap: Option<&Tonemap>,
 ) -> Result<Vec<PathBuf>, OutputError> {
+    write_image_with(
+        out_dir,
+        image_name,
+        width,
+        height,
+        pixels,
+        tonemap,
+        &ImageExtras::default(),
+    )
+}
+
+/// What an image's files carry beyond its pixels.
+#[derive(Clone, Debug, Default)]
+pub struct ImageExtras<'a> {
+    /// Text for the EXR header's `ember` attribute (ignored by other formats).
+    pub exr_note: Option<&'a str>,
+    /// Files written with the image, in the same all-or-nothing set and renamed
+    /// before it (e.g. a render state beside its EXR): path and bytes.
+    pub companions: Vec<(PathBuf, &'a [u8])>,
+}
+
+/// The name of the EXR header attribute [`ImageExtras::exr_note`] fills.
+pub const EXR_NOTE_ATTRIBUTE: &str = "ember";
+
+/// [`write_image`] with `extras`: the companions are staged first, then the
+/// image's own files, and all are renamed only when every one is complete.
+pub fn write_image_with(
+    out_dir: &Path,
+    image_name: &str,
+    width: u32,
+    height: u32,
+    pixels: &[Vec3],
+    tonemap: Option<&Tonemap>,
+    extras: &ImageExtras<'_>,
+) -> Result<Vec<PathBuf>, OutputError> {
     if pixels.len() != width as usize * height as usize {
         return Err(OutputError::Size {
             width,
@@ -235,7 +270,13 @@ pub fn write_image(
     let path = out_dir.join(image_name);
     let format = OutputFormat::from_name(&path)?;
     let png = path.with_extension("png");
-    let staged = match format {
+    let mut staged = Vec::new();
+    for (companion, bytes) in &extras.companions {
+        staged.push(stage(companion, |file| {
+            file.write_all(bytes).map_err(|e| e.to_string())
+        })?);
+    }
+    staged.extend(match format {
         OutputFormat::Png => vec![stage_png(&path, width, height, &to_ldr(pixels, tonemap))?],
         OutputFormat::Jpeg => vec![stage_jpeg(&path, width, height, &to_ldr(pixels, tonemap))?],
         OutputFormat::Ppm => {
@@ -247,7 +288,7 @@ pub fn write_image(
         }
         OutputFormat::Exr | OutputFormat::Hdr => {
             let hdr = if format == OutputFormat::Exr {
-                stage_exr(&path, width, height, pixels)?
+                stage_exr(&path, width, height, pixels, extras.exr_note)?
             } else {
                 stage_hdr(&path, width, height, pixels)?
             };
@@ -257,7 +298,7 @@ pub fn write_image(
                 stage_png(&png, width, height, &to_ldr(pixels, Some(tm)))?,
             ]
         }
-    };
+    });
     commit_all(staged)
 }
 
@@ -353,17 +394,39 @@ fn check_rgb_len(width: u32, height: u32, rgb: &[u8]) -> Result<(), OutputError>
 
 /// Writes linear RGB as a 32-bit float EXR (no clamping, no gamma), atomically.
 pub fn write_exr(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<(), OutputError> {
-    stage_exr(path, width, height, pixels)?.commit().map(drop)
+    stage_exr(path, width, height, pixels, None)?
+        .commit()
+        .map(drop)
 }
 
-fn stage_exr(path: &Path, width: u32, height: u32, pixels: &[Vec3]) -> Result<Staged, OutputError> {
+/// Stages a 32-bit float RGB EXR; `note` goes into the header's
+/// [`EXR_NOTE_ATTRIBUTE`]. (One text attribute keeps the file bytes
+/// reproducible: the EXR writer orders several custom attributes by a
+/// randomly seeded hash.)
+fn stage_exr(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[Vec3],
+    note: Option<&str>,
+) -> Result<Staged, OutputError> {
+    use exr::prelude::{AttributeValue, Image, SpecificChannels, Text, WritableImage};
     stage_path(path, |tmp| {
         let w = width as usize;
-        exr::prelude::write_rgb_file(tmp, w, height as usize, |x, y| {
-            let p = pixels[y * w + x];
+        let channels = SpecificChannels::rgb(|exr::math::Vec2(x, y)| {
+            let p: Vec3 = pixels[y * w + x];
             (p.x, p.y, p.z)
-        })
-        .map_err(|e| e.to_string())
+        });
+        let mut image = Image::from_channels((w, height as usize), channels);
+        if let Some(note) = note {
+            let text = Text::new_or_none(note).ok_or("the note is not Latin-1 text")?;
+            image
+                .layer_data
+                .attributes
+                .other
+                .insert(Text::from(EXR_NOTE_ATTRIBUTE), AttributeValue::Text(text));
+        }
+        image.write().to_file(tmp).map_err(|e| e.to_string())
     })
 }
 
