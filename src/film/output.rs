@@ -509,6 +509,24 @@ pub fn remove_temporaries() -> usize {
     remove_temporaries_where(|_| true)
 }
 
+/// Removes every live temporary file and exits with `code`, holding the list's
+/// lock until the process is gone: no file can be staged (registered) after
+/// the removal, so the only files that can survive are ones being created in
+/// the instant between their registration and their creation. For a second
+/// Ctrl-C (`job::signals`), which must exit at once.
+pub fn remove_temporaries_and_exit(code: i32) -> ! {
+    let list = live();
+    for p in list.iter() {
+        let _ = fs::remove_file(p);
+    }
+    // Files still being created while we removed: one more pass.
+    for p in list.iter() {
+        let _ = fs::remove_file(p);
+    }
+    tell!("interrupted again: exiting now");
+    std::process::exit(code)
+}
+
 /// [`remove_temporaries`] for the live files that `pick` selects.
 fn remove_temporaries_where(pick: impl Fn(&Path) -> bool) -> usize {
     let picked: Vec<PathBuf> = {

@@ -34,9 +34,7 @@ impl Interrupt {
             .spawn(move || {
                 for sig in signals.forever() {
                     if stop.swap(true, Ordering::SeqCst) {
-                        crate::film::output::remove_temporaries();
-                        tell!("interrupted again: exiting now");
-                        std::process::exit(128 + sig);
+                        crate::film::output::remove_temporaries_and_exit(128 + sig);
                     }
                     signal.store(sig, Ordering::SeqCst);
                     tell!("interrupted: finishing with the samples so far (again to quit at once)");
