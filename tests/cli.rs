@@ -110,19 +110,20 @@ fn render_writes_exr_and_png_and_reports() {
         "seconds=",
         "msamples_per_s=",
         "backend=",
+        "passes=",
     ] {
         assert!(line.contains(key), "{key} missing in {line}");
     }
-    for f in ["cornell_box.exr", "cornell_box.png"] {
+    for f in ["cornell_box.exr", "cornell_box.png", "cornell_box.exr.ember"] {
         let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(meta.len() > 100, "{f} is too small");
     }
-    // No temporary files left behind.
+    // No temporary files left behind: the image, its PNG and its render state.
     let names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
-    assert_eq!(names.len(), 2, "{names:?}");
+    assert_eq!(names.len(), 3, "{names:?}");
 }
 
 #[test]
