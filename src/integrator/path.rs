@@ -309,7 +309,7 @@ impl PathTracer {
         let mut emitted = Vec3::ZERO;
         // Emission of an emitter hit by this ray.
         if let Some(light) = lights.light_of_object(hit.object) {
-            let le = lights.object_le(light, si.front_face);
+            let le = lights.object_le(light, ray.dir, si.front_face);
             if le != Vec3::ZERO {
                 let w = match path.prev_pdf {
                     Some(pb) if self.nee => {

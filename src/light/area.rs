@@ -1,6 +1,6 @@
 //! The parallelogram area light (`AreaLight`): not a scene object, emits on both sides.
 
-use super::{ShapeSample, area_to_solid_angle};
+use super::{LightSample, LightSource, ShapeSample, area_to_solid_angle};
 use crate::math::{PI, luminance};
 use glam::{Vec2, Vec3};
 
@@ -41,14 +41,34 @@ impl AreaLight {
         let pl = self.center + (u.x - 0.5) * self.edge_u + (u.y - 0.5) * self.edge_v;
         ShapeSample::from_area(p, pl, self.normal, 1.0 / self.area)
     }
+}
+
+impl LightSource for AreaLight {
+    fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
+        Some(LightSample::on_surface(self.sample(p, u)?, self.radiance))
+    }
 
     /// Solid-angle pdf of `sample` producing the direction to `p_light` (normal `n_light`).
-    pub fn pdf(&self, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
+    fn pdf_li(&self, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
         area_to_solid_angle(1.0 / self.area, p_ref, p_light, n_light)
     }
 
+    /// Both faces emit `radiance` (though no ray meets an `AreaLight`).
+    fn le(&self, _dir: Vec3, _front_face: bool) -> Vec3 {
+        self.radiance
+    }
+
     /// Flux from both faces: `2 · π · area · L`.
-    pub fn power(&self) -> f32 {
+    fn power(&self, _scene_radius: f32) -> f32 {
         2.0 * PI * self.area * luminance(self.radiance)
+    }
+
+    fn is_delta(&self) -> bool {
+        false
+    }
+
+    /// Not scene geometry: only light sampling finds it.
+    fn can_be_hit(&self) -> bool {
+        false
     }
 }

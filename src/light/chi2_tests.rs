@@ -362,8 +362,8 @@ fn mesh_light_is_one_sided() {
         front_hits += set.sample_li(0, front, rng.next_2d()).is_some() as u32;
     }
     assert_eq!(front_hits, 1000);
-    assert_eq!(set.object_le(0, true), Vec3::ONE);
-    assert_eq!(set.object_le(0, false), Vec3::ZERO);
+    assert_eq!(set.object_le(0, -Vec3::Z, true), Vec3::ONE);
+    assert_eq!(set.object_le(0, Vec3::Z, false), Vec3::ZERO);
     assert_eq!(set.light_of_object(2), Some(0));
     assert_eq!(set.light_of_object(0), None);
     assert_eq!(set.light_of_object(99), None);

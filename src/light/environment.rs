@@ -8,7 +8,7 @@
 //! Probe (Debevec angular map): image `(x, y) ∈ [−1, 1]²` (y up), `r = |(x, y)|`,
 //! direction `(x/r · sin πr, y/r · sin πr, cos πr)`; `dω = 4π sin(πr)/r du dv`.
 
-use super::EnvMapping;
+use super::{EnvMapping, LightSample, LightSource};
 use crate::math::{Distribution2D, PI, luminance};
 use crate::texture::ImageData;
 use glam::{Vec2, Vec3};
@@ -85,7 +85,7 @@ impl EnvironmentLight {
     }
 
     /// Radiance arriving from world direction `w` (unit, pointing away from the scene).
-    pub fn le(&self, w: Vec3) -> Vec3 {
+    pub fn radiance(&self, w: Vec3) -> Vec3 {
         match dir_to_uv(self.mapping, w) {
             Some(uv) => self.texel(uv),
             None => Vec3::ZERO,
@@ -117,10 +117,42 @@ impl EnvironmentLight {
             .pdf(uv.clamp(Vec2::ZERO, Vec2::splat(1.0 - f32::EPSILON)))
             / j
     }
+}
+
+impl LightSource for EnvironmentLight {
+    /// [`EnvironmentLight::sample`]; `None` for a black texel.
+    fn sample_li(&self, _p: Vec3, u: Vec2) -> Option<LightSample> {
+        let (wi, li, pdf) = self.sample(u)?;
+        (li != Vec3::ZERO).then_some(LightSample {
+            wi,
+            distance: f32::INFINITY,
+            li,
+            pdf,
+            delta: false,
+        })
+    }
+
+    /// [`EnvironmentLight::pdf`] of the direction `p_light − p_ref`.
+    fn pdf_li(&self, p_ref: Vec3, p_light: Vec3, _n_light: Vec3) -> f32 {
+        self.pdf(p_light - p_ref)
+    }
+
+    /// [`EnvironmentLight::radiance`] along the escaping direction `dir`.
+    fn le(&self, dir: Vec3, _front_face: bool) -> Vec3 {
+        self.radiance(dir)
+    }
 
     /// Flux into a sphere of radius `scene_radius`: `π · 4π r² · mean L`.
-    pub fn power(&self, scene_radius: f32) -> f32 {
+    fn power(&self, scene_radius: f32) -> f32 {
         4.0 * PI * PI * scene_radius * scene_radius * self.mean_luminance
+    }
+
+    fn is_delta(&self) -> bool {
+        false
+    }
+
+    fn can_be_hit(&self) -> bool {
+        true
     }
 }
 

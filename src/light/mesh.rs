@@ -1,7 +1,7 @@
 //! Mesh lights (`LightMesh`, or any mesh object with `Radiance`): the emitter's
 //! triangles in world space, picked proportionally to area with an alias table.
 
-use super::{ShapeSample, area_to_solid_angle};
+use super::{LightSample, LightSource, ShapeSample, area_to_solid_angle};
 use crate::geometry::TriangleMesh;
 use crate::math::{AliasTable, PI, luminance, warp};
 use glam::{Affine3A, Vec2, Vec3};
@@ -93,15 +93,44 @@ impl MeshLight {
         let pl = (1.0 - b.x - b.y) * p0 + b.x * p1 + b.y * p2;
         ShapeSample::from_area(p, pl, self.normals[i], 1.0 / self.area)
     }
+}
+
+impl LightSource for MeshLight {
+    /// [`MeshLight::sample`]; `None` for a point whose emitting side faces
+    /// away from `p` (one-sided lights).
+    fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
+        let s = self.sample(p, u)?;
+        if !self.two_sided && s.n.dot(s.wi) >= 0.0 {
+            return None;
+        }
+        Some(LightSample::on_surface(s, self.radiance))
+    }
 
     /// Solid-angle pdf of `sample` producing the direction towards `p_light`.
-    pub fn pdf(&self, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
+    fn pdf_li(&self, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
         area_to_solid_angle(1.0 / self.area, p_ref, p_light, n_light)
     }
 
+    /// `radiance` on the emitting side(s), zero on the back of a one-sided light.
+    fn le(&self, _dir: Vec3, front_face: bool) -> Vec3 {
+        if self.two_sided || front_face {
+            self.radiance
+        } else {
+            Vec3::ZERO
+        }
+    }
+
     /// Flux: `π · area · L` per emitting side.
-    pub fn power(&self) -> f32 {
+    fn power(&self, _scene_radius: f32) -> f32 {
         let sides = if self.two_sided { 2.0 } else { 1.0 };
         sides * PI * self.area * luminance(self.radiance)
+    }
+
+    fn is_delta(&self) -> bool {
+        false
+    }
+
+    fn can_be_hit(&self) -> bool {
+        true
     }
 }

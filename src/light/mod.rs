@@ -4,6 +4,7 @@
 
 pub mod area;
 pub mod environment;
+mod interface;
 pub mod mesh;
 pub mod point;
 pub mod sampler;
@@ -14,6 +15,7 @@ pub mod spot;
 #[cfg(test)]
 mod chi2_tests;
 
+pub use interface::{LightSample, LightSource};
 pub use set::{Light, LightSet};
 
 use crate::geometry::{Instance, Shape};
@@ -67,22 +69,6 @@ pub enum LightDesc {
         mapping: EnvMapping,
         scale: f32,
     },
-}
-
-/// A light sample towards a shading point.
-#[derive(Clone, Copy, Debug)]
-pub struct LightSample {
-    /// World-space unit direction from the shading point towards the light.
-    pub wi: Vec3,
-    /// Distance to the sampled point (`f32::INFINITY` for directional/environment).
-    pub distance: f32,
-    /// Incident radiance (or, for delta lights, intensity / d² irradiance factor)
-    /// before dividing by `pdf`.
-    pub li: Vec3,
-    /// Solid-angle pdf of `wi` (1 for delta lights).
-    pub pdf: f32,
-    /// Point and direction lights: no MIS, no BSDF hit possible.
-    pub delta: bool,
 }
 
 /// An emissive scene object handed to [`LightSet::new`].

@@ -1,8 +1,8 @@
 //! Delta lights without extent: the isotropic point light and the directional light.
 
-use super::LightSample;
+use super::{LightSample, LightSource};
 use crate::math::{PI, luminance};
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// An isotropic point light of radiant intensity `intensity` (W/sr per channel).
 #[derive(Clone, Copy, Debug)]
@@ -11,16 +11,32 @@ pub struct PointLight {
     pub intensity: Vec3,
 }
 
-impl PointLight {
+impl LightSource for PointLight {
     /// The delta sample towards the light: `li` is the irradiance factor
     /// `intensity / d²` (multiply by the BSDF and the cosine at `p`), `pdf` is 1.
-    pub fn sample(&self, p: Vec3) -> Option<LightSample> {
+    fn sample_li(&self, p: Vec3, _u: Vec2) -> Option<LightSample> {
         delta_towards(self.position, p, self.intensity)
     }
 
+    fn pdf_li(&self, _p_ref: Vec3, _p_light: Vec3, _n_light: Vec3) -> f32 {
+        0.0
+    }
+
+    fn le(&self, _dir: Vec3, _front_face: bool) -> Vec3 {
+        Vec3::ZERO
+    }
+
     /// Emitted flux (luminance): `4π · I`.
-    pub fn power(&self) -> f32 {
+    fn power(&self, _scene_radius: f32) -> f32 {
         4.0 * PI * luminance(self.intensity)
+    }
+
+    fn is_delta(&self) -> bool {
+        true
+    }
+
+    fn can_be_hit(&self) -> bool {
+        false
     }
 }
 
@@ -61,9 +77,11 @@ impl DirectionalLight {
             radiance,
         })
     }
+}
 
+impl LightSource for DirectionalLight {
     /// The delta sample: `wi = −direction`, infinite distance, `li = radiance`, pdf 1.
-    pub fn sample(&self) -> Option<LightSample> {
+    fn sample_li(&self, _p: Vec3, _u: Vec2) -> Option<LightSample> {
         if self.radiance == Vec3::ZERO {
             return None;
         }
@@ -76,9 +94,25 @@ impl DirectionalLight {
         })
     }
 
+    fn pdf_li(&self, _p_ref: Vec3, _p_light: Vec3, _n_light: Vec3) -> f32 {
+        0.0
+    }
+
+    fn le(&self, _dir: Vec3, _front_face: bool) -> Vec3 {
+        Vec3::ZERO
+    }
+
     /// Flux through a disk of radius `scene_radius` facing the light.
-    pub fn power(&self, scene_radius: f32) -> f32 {
+    fn power(&self, scene_radius: f32) -> f32 {
         PI * scene_radius * scene_radius * luminance(self.radiance)
+    }
+
+    fn is_delta(&self) -> bool {
+        true
+    }
+
+    fn can_be_hit(&self) -> bool {
+        false
     }
 }
 
@@ -92,18 +126,18 @@ mod tests {
             position: Vec3::new(0.0, 0.0, 2.0),
             intensity: Vec3::splat(8.0),
         };
-        let s = l.sample(Vec3::ZERO).unwrap();
+        let s = l.sample_li(Vec3::ZERO, Vec2::ZERO).unwrap();
         assert!((s.wi - Vec3::Z).length() < 1e-6);
         assert!((s.distance - 2.0).abs() < 1e-6);
         assert!((s.li - Vec3::splat(2.0)).length() < 1e-6);
         assert!(s.delta && s.pdf == 1.0);
-        assert!(l.sample(l.position).is_none());
+        assert!(l.sample_li(l.position, Vec2::ZERO).is_none());
     }
 
     #[test]
     fn directional_light_comes_from_minus_direction() {
         let l = DirectionalLight::new(Vec3::new(0.0, -2.0, 0.0), Vec3::ONE).unwrap();
-        let s = l.sample().unwrap();
+        let s = l.sample_li(Vec3::ZERO, Vec2::ZERO).unwrap();
         assert!((s.wi - Vec3::Y).length() < 1e-6 && s.distance.is_infinite());
         assert!(DirectionalLight::new(Vec3::ZERO, Vec3::ONE).is_none());
     }

@@ -8,7 +8,7 @@ use super::point::{DirectionalLight, PointLight};
 use super::sampler::LightSampler;
 use super::sphere::SphereLight;
 use super::spot::SpotLight;
-use super::{Emitter, LightDesc, LightSample, MESH_LIGHTS_TWO_SIDED, area_to_solid_angle};
+use super::{Emitter, LightDesc, LightSample, LightSource, MESH_LIGHTS_TWO_SIDED};
 use crate::geometry::Shape;
 use glam::{Vec2, Vec3};
 
@@ -32,26 +32,45 @@ pub enum Light {
     Environment(EnvironmentLight),
 }
 
-impl Light {
-    /// Point, spot and directional lights: no MIS, never hit by a ray.
-    pub fn is_delta(&self) -> bool {
-        matches!(
-            self,
-            Light::Point(_) | Light::Spot(_) | Light::Directional(_)
-        )
+/// `each_light!(light, l => expr)`: `expr` with `l` bound to the light inside
+/// whichever variant `light` is (the one place that lists every kind).
+macro_rules! each_light {
+    ($light:expr, $l:ident => $e:expr) => {
+        match $light {
+            Light::Point($l) => $e,
+            Light::Spot($l) => $e,
+            Light::Directional($l) => $e,
+            Light::Area($l) => $e,
+            Light::Mesh { light: $l, .. } => $e,
+            Light::Sphere { light: $l, .. } => $e,
+            Light::Environment($l) => $e,
+        }
+    };
+}
+
+impl LightSource for Light {
+    fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
+        each_light!(self, l => l.sample_li(p, u))
     }
 
-    /// Approximate emitted flux (luminance), for the light sampler.
+    fn pdf_li(&self, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
+        each_light!(self, l => l.pdf_li(p_ref, p_light, n_light))
+    }
+
+    fn le(&self, dir: Vec3, front_face: bool) -> Vec3 {
+        each_light!(self, l => l.le(dir, front_face))
+    }
+
     fn power(&self, scene_radius: f32) -> f32 {
-        match self {
-            Light::Point(l) => l.power(),
-            Light::Spot(l) => l.power(),
-            Light::Directional(l) => l.power(scene_radius),
-            Light::Area(l) => l.power(),
-            Light::Mesh { light, .. } => light.power(),
-            Light::Sphere { light, .. } => light.power(),
-            Light::Environment(l) => l.power(scene_radius),
-        }
+        each_light!(self, l => l.power(scene_radius))
+    }
+
+    fn is_delta(&self) -> bool {
+        each_light!(self, l => l.is_delta())
+    }
+
+    fn can_be_hit(&self) -> bool {
+        each_light!(self, l => l.can_be_hit())
     }
 }
 
@@ -135,41 +154,10 @@ impl LightSet {
         self.scene_radius
     }
 
-    /// Samples light `light` as seen from world point `p`. `None` when the sample
-    /// carries no light (outside a spot cone, back face of a one-sided mesh light,
-    /// degenerate geometry) or `light` is out of range.
+    /// [`LightSource::sample_li`] of light `light` as seen from world point `p`;
+    /// `None` also when `light` is out of range.
     pub fn sample_li(&self, light: usize, p: Vec3, u: Vec2) -> Option<LightSample> {
-        let area = |s: super::ShapeSample, radiance: Vec3| LightSample {
-            wi: s.wi,
-            distance: s.distance,
-            li: radiance,
-            pdf: s.pdf,
-            delta: false,
-        };
-        match self.lights.get(light)? {
-            Light::Point(l) => l.sample(p),
-            Light::Spot(l) => l.sample(p),
-            Light::Directional(l) => l.sample(),
-            Light::Area(l) => Some(area(l.sample(p, u)?, l.radiance)),
-            Light::Mesh { light, .. } => {
-                let s = light.sample(p, u)?;
-                if !light.two_sided && s.n.dot(s.wi) >= 0.0 {
-                    return None;
-                }
-                Some(area(s, light.radiance))
-            }
-            Light::Sphere { light, .. } => Some(area(light.sample(p, u)?, light.radiance)),
-            Light::Environment(l) => {
-                let (wi, li, pdf) = l.sample(u)?;
-                (li != Vec3::ZERO).then_some(LightSample {
-                    wi,
-                    distance: f32::INFINITY,
-                    li,
-                    pdf,
-                    delta: false,
-                })
-            }
-        }
+        self.lights.get(light)?.sample_li(p, u)
     }
 
     /// Picks one light proportionally to power with `u_pick`, then samples it:
@@ -180,15 +168,9 @@ impl LightSet {
         Some((i, pmf, s))
     }
 
-    /// True when a ray can reach `light` by itself (mesh and sphere lights are
-    /// scene objects, the environment is what escaping rays see), so that BSDF
-    /// sampling competes with light sampling for it; false for point, spot and
-    /// directional lights and for `AreaLight`s, which are not scene geometry.
+    /// [`LightSource::can_be_hit`] of light `light` (false out of range).
     pub fn can_be_hit(&self, light: usize) -> bool {
-        matches!(
-            self.lights.get(light),
-            Some(Light::Mesh { .. } | Light::Sphere { .. } | Light::Environment(_))
-        )
+        self.lights.get(light).is_some_and(|l| l.can_be_hit())
     }
 
     /// Probability that `sample_one` picks `light`.
@@ -212,31 +194,22 @@ impl LightSet {
         }
     }
 
-    /// Radiance that object light `light` emits from a surface point seen on its
-    /// front (`front_face`, the side of the geometric normal) or back. Zero for
-    /// lights that are not scene objects.
-    pub fn object_le(&self, light: usize, front_face: bool) -> Vec3 {
+    /// Radiance that object light `light` sends back along a ray of direction
+    /// `dir` hitting it on its front (`front_face`, the side of the geometric
+    /// normal) or back ([`LightSource::le`]). Zero for lights that are not
+    /// scene objects.
+    pub fn object_le(&self, light: usize, dir: Vec3, front_face: bool) -> Vec3 {
         match self.lights.get(light) {
-            Some(Light::Mesh { light, .. }) if light.two_sided || front_face => light.radiance,
-            Some(Light::Sphere { light, .. }) => light.radiance,
+            Some(l @ (Light::Mesh { .. } | Light::Sphere { .. })) => l.le(dir, front_face),
             _ => Vec3::ZERO,
         }
     }
 
-    /// Solid-angle pdf with which `sample_li(light, p_ref, ·)` produces the direction
-    /// towards `p_light` (world point on the light, unit normal `n_light` there;
-    /// either orientation). For the environment, `p_light − p_ref` is the direction.
-    /// Zero for delta lights.
+    /// [`LightSource::pdf_li`] of light `light` (zero out of range).
     pub fn pdf_li(&self, light: usize, p_ref: Vec3, p_light: Vec3, n_light: Vec3) -> f32 {
-        match self.lights.get(light) {
-            Some(Light::Area(l)) => l.pdf(p_ref, p_light, n_light),
-            Some(Light::Mesh { light, .. }) => {
-                area_to_solid_angle(1.0 / light.area, p_ref, p_light, n_light)
-            }
-            Some(Light::Sphere { light, .. }) => light.pdf(p_ref, p_light),
-            Some(Light::Environment(l)) => l.pdf(p_light - p_ref),
-            _ => 0.0,
-        }
+        self.lights
+            .get(light)
+            .map_or(0.0, |l| l.pdf_li(p_ref, p_light, n_light))
     }
 
     /// Index of the environment light, if any.
@@ -247,19 +220,15 @@ impl LightSet {
     /// Radiance arriving along world direction `-dir` from the environment (ray
     /// direction `dir` escaping the scene); zero without an environment light.
     pub fn environment_le(&self, dir: Vec3) -> Vec3 {
-        match self.env.map(|i| &self.lights[i]) {
-            Some(Light::Environment(l)) => l.le(dir),
-            _ => Vec3::ZERO,
-        }
+        self.env
+            .map_or(Vec3::ZERO, |i| self.lights[i].le(dir, true))
     }
 
     /// Solid-angle pdf with which the environment light samples direction `dir`
     /// (zero without one).
     pub fn environment_pdf(&self, dir: Vec3) -> f32 {
-        match self.env.map(|i| &self.lights[i]) {
-            Some(Light::Environment(l)) => l.pdf(dir),
-            _ => 0.0,
-        }
+        self.env
+            .map_or(0.0, |i| self.lights[i].pdf_li(Vec3::ZERO, dir, Vec3::ZERO))
     }
 }
 

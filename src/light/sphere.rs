@@ -13,7 +13,7 @@
 //! |det A| · |A⁻ᵀ n_o|` is the surface-area scale of `M` at the point (A the
 //! linear part). For a similarity transform the factor is exactly 1 and is skipped.
 
-use super::ShapeSample;
+use super::{LightSample, LightSource, ShapeSample};
 use crate::math::{Frame, PI, luminance, warp};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 
@@ -299,9 +299,33 @@ impl SphereLight {
         let n_o = (oo + t * dd) / self.radius;
         Some((t, self.world_normal(n_o)))
     }
+}
+
+impl LightSource for SphereLight {
+    fn sample_li(&self, p: Vec3, u: Vec2) -> Option<LightSample> {
+        Some(LightSample::on_surface(self.sample(p, u)?, self.radiance))
+    }
+
+    /// [`SphereLight::pdf`] (the normal is recomputed from `p_light`).
+    fn pdf_li(&self, p_ref: Vec3, p_light: Vec3, _n_light: Vec3) -> f32 {
+        self.pdf(p_ref, p_light)
+    }
+
+    /// `radiance` from either side.
+    fn le(&self, _dir: Vec3, _front_face: bool) -> Vec3 {
+        self.radiance
+    }
 
     /// Flux from the outside: `π · area · L`.
-    pub fn power(&self) -> f32 {
+    fn power(&self, _scene_radius: f32) -> f32 {
         PI * self.area * luminance(self.radiance)
+    }
+
+    fn is_delta(&self) -> bool {
+        false
+    }
+
+    fn can_be_hit(&self) -> bool {
+        true
     }
 }

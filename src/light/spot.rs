@@ -1,9 +1,9 @@
 //! The course's spot light: a point light limited to a cone with a quartic fall-off.
 
-use super::LightSample;
 use super::point::delta_towards;
+use super::{LightSample, LightSource};
 use crate::math::{PI, luminance};
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 /// A spot light. Full intensity inside the fall-off cone, zero outside the
 /// coverage cone, and `((cos α − cos_cov) / (cos_fall − cos_cov))⁴` between,
@@ -57,9 +57,11 @@ impl SpotLight {
         let s2 = s * s;
         s2 * s2
     }
+}
 
+impl LightSource for SpotLight {
     /// Delta sample: `li = intensity · falloff / d²`, pdf 1; `None` outside the cone.
-    pub fn sample(&self, p: Vec3) -> Option<LightSample> {
+    fn sample_li(&self, p: Vec3, _u: Vec2) -> Option<LightSample> {
         let mut s = delta_towards(self.position, p, self.intensity)?;
         let f = self.falloff(-s.wi);
         if f <= 0.0 {
@@ -69,10 +71,26 @@ impl SpotLight {
         Some(s)
     }
 
+    fn pdf_li(&self, _p_ref: Vec3, _p_light: Vec3, _n_light: Vec3) -> f32 {
+        0.0
+    }
+
+    fn le(&self, _dir: Vec3, _front_face: bool) -> Vec3 {
+        Vec3::ZERO
+    }
+
     /// Approximate flux: intensity over the cone up to the middle of the fall-off band.
-    pub fn power(&self) -> f32 {
+    fn power(&self, _scene_radius: f32) -> f32 {
         let c = 0.5 * (self.cos_coverage + self.cos_falloff);
         2.0 * PI * (1.0 - c) * luminance(self.intensity)
+    }
+
+    fn is_delta(&self) -> bool {
+        true
+    }
+
+    fn can_be_hit(&self) -> bool {
+        false
     }
 }
 
@@ -97,7 +115,7 @@ mod tests {
         assert!((at(20.0) - expect).abs() < 1e-5);
         assert!(at(25.0) < at(20.0) && at(20.0) < at(15.0));
         // A point behind the spot gets nothing.
-        assert!(l.sample(Vec3::new(0.0, 0.0, 1.0)).is_none());
-        assert!(l.sample(Vec3::new(0.0, 0.0, -1.0)).is_some());
+        assert!(l.sample_li(Vec3::new(0.0, 0.0, 1.0), Vec2::ZERO).is_none());
+        assert!(l.sample_li(Vec3::new(0.0, 0.0, -1.0), Vec2::ZERO).is_some());
     }
 }
