@@ -111,7 +111,15 @@ fn estimate(
     let (mut s, mut s2) = (Vec3::ZERO, Vec3::ZERO);
     for _ in 0..n {
         let ray = ray_of(&mut rng);
-        let l = tracer.li(&ctx, &ray, &mut rng, &mut stats);
+        // The engine renders run (the wave), one ray at a time.
+        let mut l = Vec3::ZERO;
+        tracer.li_batch(
+            &ctx,
+            std::slice::from_ref(&ray),
+            std::slice::from_mut(&mut rng),
+            &mut stats,
+            std::slice::from_mut(&mut l),
+        );
         s += l;
         s2 += l * l;
     }

@@ -62,6 +62,33 @@ impl SurfaceInteraction {
             time,
         }
     }
+
+    /// A ray from the surface to world point `target` (a light sample): the origin
+    /// is offset by `eps` to the side `target` lies on, the ray is aimed from there
+    /// at `target` (unit direction) and ends `eps` short of it, at shutter `time`.
+    ///
+    /// Aiming from the offset origin matters: a ray parallel to the unoffset
+    /// direction would meet the light elsewhere, and at grazing emission angles
+    /// hit the emitter's own surface before `t_max` (a visible darkening of
+    /// next-event estimation near small lights).
+    pub fn spawn_ray_to(&self, target: Vec3, eps: f32, time: f32) -> Ray {
+        let origin = self.offset_origin(target - self.p, eps);
+        let d = target - origin;
+        let len2 = d.length_squared();
+        let (len, dir) = if len2 > 1e-30 && len2.is_finite() {
+            let r = fast::rsqrt(len2);
+            (len2 * r, d * r)
+        } else {
+            (len2.sqrt(), (target - self.p).normalize_or_zero())
+        };
+        Ray {
+            origin,
+            dir,
+            t_min: 0.0,
+            t_max: (len * (1.0 - 1e-4) - eps).max(0.0),
+            time,
+        }
+    }
 }
 
 /// Object-space differential geometry before transformation.

@@ -1,4 +1,5 @@
-//! Integrators: the classic recursive (Whitted-style) ray tracer and the path tracer.
+//! Integrators: the classic recursive (Whitted-style) ray tracer and the path
+//! tracer (its one-ray reference in `path`, the batched engine renders run in `wave`).
 
 pub use crate::camera::{IntegratorDesc, PathTracingParams};
 
@@ -17,6 +18,7 @@ pub mod debug;
 pub mod path;
 pub mod rays;
 pub mod surface;
+pub mod wave;
 pub mod whitted;
 
 use crate::accel::Accel;

@@ -1,6 +1,13 @@
 //! The path tracer (course 2019 hw6, 2022 hw6) for cameras with
 //! `<Renderer>PathTracing</Renderer>`.
 //!
+//! This module is the specification: [`PathTracer::li_reference`] traces one
+//! path as pbrt-v4's `PathIntegrator::Li` reads, from the per-vertex steps below
+//! (`on_miss`, `reach_surface`, `on_emitter_hit`, `sample_ld`, `roulette`,
+//! `continue_path`); the batched engine renders run ([`super::wave`]) composes
+//! the same steps and is tested against it sample by sample (`tests/path_wave.rs`).
+//! The rules below are stated here once.
+//!
 //! One path per camera sample, built iteratively. At vertex `k` (reached after
 //! `k` bounces) with throughput `β`:
 //!
@@ -61,16 +68,16 @@
 //! Rays leaving the scene see the environment light (MIS-weighted after a
 //! non-delta bounce with NEE), else black; camera rays see `BackgroundColor`.
 
-use super::rays::{MAX_CULLED_FACES, back_of_triangle, offset_ray, past, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, back_of_triangle, past};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use crate::accel::Hit;
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
-use crate::material::MaterialKind;
+use crate::light::LightSet;
 use crate::math::{Rng, is_finite3, max_component};
+use crate::scene::Scene;
 use glam::Vec3;
-
 /// Safety cap on bounces for paths that are not truncated.
 pub const MAX_BOUNCES: u32 = 1024;
 
@@ -156,7 +163,7 @@ impl PathTracer {
     /// uniform, or (importance sampling) cosine for diffuse-only and BRDF-proportional
     /// sampling when there is a glossy part.
     #[inline]
-    fn strategy(&self, ks: Vec3) -> SamplingStrategy {
+    pub(super) fn strategy(&self, ks: Vec3) -> SamplingStrategy {
         match self.sampling {
             Some(s) => s,
             None if !self.importance => SamplingStrategy::Uniform,
@@ -167,246 +174,97 @@ impl PathTracer {
 
     /// Whether the vertex reached after `depth` bounces may bounce again.
     #[inline]
-    fn may_bounce(&self, depth: u32) -> bool {
+    pub(super) fn may_bounce(&self, depth: u32) -> bool {
         if depth >= MAX_BOUNCES {
             return false;
         }
         self.rr || self.max_depth.is_none_or(|d| depth < d)
     }
+}
 
-    /// Traces `rays.len()` (at most [`WAVE`]) paths together, one bounce per
-    /// step for all live paths: their rays go to the accelerator as one batch
-    /// (coherent for camera rays), and so do the shadow rays of the step.
-    /// Path `i` draws only from `rngs[i]` and in the same order as a path
-    /// traced alone, so batching does not change any path's value.
-    fn trace_wave(
+// ---------------------------------------------------------------------------
+// The reference: one path at a time
+// ---------------------------------------------------------------------------
+
+impl PathTracer {
+    /// The reference estimator: the radiance along camera ray `ray`, one path
+    /// traced alone, as pbrt-v4's `PathIntegrator::Li` reads. Every vertex is
+    /// one of the helpers below, which the batched engine
+    /// ([`wave`](super::wave)) composes in the same order, drawing from `rng`
+    /// in the same order, so both give the same value per sample.
+    ///
+    /// Russian roulette comes before the BSDF sample (pbrt draws it after):
+    /// the course rule decides at the vertex, on the potential gathered so far,
+    /// and scales that vertex's own emission and light sample.
+    pub fn li_reference(
         &self,
         ctx: &RenderContext<'_>,
-        rays: &[Ray],
-        rngs: &mut [Rng],
-        stats: &mut RenderStats,
-        out: &mut [Vec3],
-    ) {
-        let n = rays.len().min(WAVE).min(rngs.len()).min(out.len());
-        let mut paths = [PathState::default(); WAVE];
-        for (p, ray) in paths.iter_mut().zip(&rays[..n]) {
-            *p = PathState::new(*ray);
-        }
-        let mut live = [0u8; WAVE];
-        let mut live_count = n;
-        for (i, slot) in live[..n].iter_mut().enumerate() {
-            *slot = i as u8;
-        }
-        let mut wave_rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
-        let mut hits = [None; WAVE];
-        let mut shadow = ShadowQueue::default();
-        let mut depth = 0u32;
-        while live_count > 0 {
-            for (r, &i) in wave_rays.iter_mut().zip(&live[..live_count]) {
-                *r = paths[i as usize].ray;
-            }
-            stats.rays += live_count as u64;
-            ctx.accel.intersect_batch(
-                &wave_rays[..live_count],
-                &mut hits[..live_count],
-                depth == 0,
-            );
-            shadow.clear();
-            for (k, &i) in live[..live_count].iter().enumerate() {
-                let i = i as usize;
-                self.step(
-                    ctx,
-                    &mut paths[i],
-                    hits[k],
-                    i,
-                    &mut rngs[i],
-                    &mut shadow,
-                    stats,
-                );
-            }
-            // Shadow rays from camera-ray hits of neighbouring samples are coherent.
-            shadow.resolve(ctx, &mut paths, stats, depth == 0);
-            // Keep the live paths, in order.
-            let mut kept = 0;
-            for k in 0..live_count {
-                let i = live[k];
-                if paths[i as usize].alive {
-                    live[kept] = i;
-                    kept += 1;
-                }
-            }
-            live_count = kept;
-            depth += 1;
-        }
-        for (o, p) in out[..n].iter_mut().zip(&paths[..n]) {
-            *o = p.l;
-        }
-    }
-
-    /// Advances one path by one vertex: its ray's `hit` (or miss), emission,
-    /// a queued light sample, Russian roulette and the next BSDF sample.
-    /// Clears `path.alive` when the path ends.
-    #[allow(clippy::too_many_arguments)]
-    fn step(
-        &self,
-        ctx: &RenderContext<'_>,
-        path: &mut PathState,
-        hit: Option<Hit>,
-        index: usize,
+        ray: &Ray,
         rng: &mut Rng,
-        shadow: &mut ShadowQueue,
         stats: &mut RenderStats,
-    ) {
-        let scene = ctx.scene;
-        let lights = ctx.lights;
-        let ray = path.ray;
-        let Some(hit) = hit else {
-            let le = if lights.environment().is_some() {
-                lights.environment_le(ray.dir)
-            } else if path.depth == 0 {
-                scene.background
-            } else {
-                Vec3::ZERO
+    ) -> Vec3 {
+        let mut path = PathState::new(*ray);
+        while path.alive {
+            // ---- Intersect; a miss sees the environment or the background
+            stats.rays += 1;
+            let Some(hit) = ctx.accel.intersect(&path.ray) else {
+                self.on_miss(ctx, &mut path);
+                break;
             };
-            if le != Vec3::ZERO {
-                let w = match (path.prev_pdf, lights.environment()) {
-                    (Some(pb), Some(env)) if self.nee => {
-                        let pl = lights.pmf(env) * lights.environment_pdf(ray.dir);
-                        power_heuristic(pb, pl)
-                    }
-                    _ => 1.0,
-                };
-                path.l += path.beta * le * w;
+            let surf = surface_at(ctx.scene, &path.ray, &hit);
+            if !self.reach_surface(ctx.scene, &mut path, &hit, &surf, stats) {
+                continue;
             }
-            path.alive = false;
-            return;
-        };
-        let surf = surface_at(scene, &ray, &hit);
-        let si = &surf.si;
-        if path.depth == 0 && back_of_triangle(scene, &hit, si) {
-            if scene.backface_culling {
-                // The camera ray passes through; no vertex here.
-                path.culled += 1;
-                path.alive = path.culled <= MAX_CULLED_FACES;
-                path.ray = past(&ray, si, scene.shadow_ray_epsilon);
-                return;
-            }
-            stats.camera_back_faces += 1;
-        }
-        // Beer's law for the segment just travelled inside a dielectric.
-        if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
-            let c = surf.material.absorption_coefficient;
-            if c != Vec3::ZERO {
-                path.beta *= (-c * (hit.t * ray.dir.length())).exp();
-            }
-        }
-        if let Some(c) = surf.replace_all {
-            path.l += path.beta * c;
-            path.alive = false;
-            return;
-        }
-        // This vertex's emission, throughput included (the course rule may scale it).
-        let mut emitted = Vec3::ZERO;
-        // Emission of an emitter hit by this ray.
-        if let Some(light) = lights.light_of_object(hit.object) {
-            let le = lights.object_le(light, ray.dir, si.front_face);
-            if le != Vec3::ZERO {
-                let w = match path.prev_pdf {
-                    Some(pb) if self.nee => {
-                        let pl = lights.pmf(light) * lights.pdf_li(light, path.prev_p, si.p, si.ng);
-                        power_heuristic(pb, pl)
-                    }
-                    _ => 1.0,
-                };
-                emitted = path.beta * le * w;
-                path.l += emitted;
-            }
-        }
-        let bounce = self.may_bounce(path.depth);
-        let bsdf = &surf.bsdf;
-        let strategy = self.strategy(bsdf.ks);
-
-        // Next-event estimation: the contribution waits for its shadow ray (queued
-        // after the roulette, which may scale it).
-        let light_sample = if self.nee && bsdf.has_smooth() {
-            self.direct(ctx, &surf, strategy, bounce, ray.time, rng)
-        } else {
-            None
-        };
-        // The vertex's own throughput, before any 1/q.
-        let beta = path.beta;
-        let mut own_scale = 1.0;
-        let mut killed = !bounce;
-        if !killed && self.rr {
-            let q = match self.roulette {
-                Roulette::Course => survival(path.potential),
-                Roulette::Unbiased if path.depth >= self.rr_depth => {
-                    max_component(path.beta).min(1.0)
-                }
-                Roulette::Unbiased => 1.0,
-            };
-            if q < 1.0 {
-                if !(q > 0.0) || rng.next_f32() >= q {
-                    killed = true;
-                } else {
-                    if self.roulette == Roulette::Course {
-                        // F' = F / q for the whole vertex estimate.
-                        own_scale = 1.0 / q;
-                        path.l += emitted * (own_scale - 1.0);
-                    }
-                    path.beta /= q;
+            // ---- Emitted light, MIS-weighted against light sampling
+            let emitted = self.on_emitter_hit(ctx.lights, &mut path, &surf);
+            // ---- The BSDF and the stop rule
+            let strategy = self.strategy(surf.bsdf.ks);
+            let bounce = self.may_bounce(path.depth);
+            // ---- Light sample (next-event estimation)
+            let ld = self.sample_ld(ctx, &path, &surf, strategy, bounce, rng);
+            // ---- Russian roulette
+            let fate = self.roulette(&mut path, emitted, bounce, rng);
+            if let Some((shadow, c)) = ld {
+                stats.rays += 1;
+                if !ctx.accel.occluded(&shadow) {
+                    path.l += c * fate.scale;
                 }
             }
+            // ---- BSDF sample: the next ray
+            if !fate.continues || !self.continue_path(&mut path, &surf, strategy, rng) {
+                break;
+            }
         }
-        if let Some((shadow_ray, c)) = light_sample {
-            shadow.push(index, shadow_ray, beta * c * own_scale);
-        }
-        if killed {
-            path.alive = false;
-            return;
-        }
-        let uc = rng.next_f32();
-        let sampled = bsdf.sample(si.wo, uc, rng.next_2d(), strategy);
-        let Some(bs) = sampled.filter(|bs| bs.weight != Vec3::ZERO && is_finite3(bs.weight)) else {
-            path.alive = false;
-            return;
-        };
-        path.beta *= bs.weight;
-        if self.rr && self.roulette == Roulette::Course {
-            path.potential *= reflectance(bsdf, &bs);
-        }
-        path.prev_pdf = (!bs.delta).then_some(bs.pdf);
-        path.prev_p = si.p;
-        let eps = scene.shadow_ray_epsilon;
-        path.ray = offset_ray(si.p, si.ng, bs.wi, eps, f32::INFINITY, ray.time);
-        path.depth += 1;
+        path.l
     }
 }
 
-/// Paths traced together by [`PathTracer::trace_wave`].
-pub const WAVE: usize = 64;
+// ---------------------------------------------------------------------------
+// The per-vertex steps, shared by the reference and the batched engine
+// ---------------------------------------------------------------------------
 
 /// One path's state between bounces.
 #[derive(Clone, Copy, Debug)]
-struct PathState {
+pub(super) struct PathState {
     /// The ray to trace next.
-    ray: Ray,
+    pub ray: Ray,
     /// Throughput.
-    beta: Vec3,
+    pub beta: Vec3,
     /// The course roulette's potential: product of the reflectances bounced off.
-    potential: Vec3,
+    pub potential: Vec3,
     /// Radiance gathered so far.
-    l: Vec3,
+    pub l: Vec3,
     /// Bounces so far (0: `ray` is the camera ray).
-    depth: u32,
+    pub depth: u32,
     /// Solid-angle pdf of the last BSDF sample; `None` after a delta bounce or
     /// for the camera ray (emission then counts with full weight).
-    prev_pdf: Option<f32>,
+    pub prev_pdf: Option<f32>,
     /// The vertex `ray` leaves from.
-    prev_p: Vec3,
+    pub prev_p: Vec3,
     /// Back faces the camera ray has passed through (`BackfaceCulling`).
-    culled: u32,
-    alive: bool,
+    pub culled: u32,
+    /// False once the path has ended; `l` is then its estimate.
+    pub alive: bool,
 }
 
 impl Default for PathState {
@@ -416,7 +274,8 @@ impl Default for PathState {
 }
 
 impl PathState {
-    fn new(ray: Ray) -> Self {
+    /// A path about to trace camera ray `ray`.
+    pub fn new(ray: Ray) -> Self {
         PathState {
             ray,
             beta: Vec3::ONE,
@@ -431,78 +290,119 @@ impl PathState {
     }
 }
 
-/// The shadow rays of one step of a wave and what each adds if unoccluded.
-struct ShadowQueue {
-    rays: [Ray; WAVE],
-    path: [u8; WAVE],
-    contribution: [Vec3; WAVE],
-    len: usize,
-}
-
-impl Default for ShadowQueue {
-    fn default() -> Self {
-        ShadowQueue {
-            rays: [Ray::new(Vec3::ZERO, Vec3::Z); WAVE],
-            path: [0; WAVE],
-            contribution: [Vec3::ZERO; WAVE],
-            len: 0,
-        }
-    }
-}
-
-impl ShadowQueue {
-    fn clear(&mut self) {
-        self.len = 0;
-    }
-
-    /// Queues `ray` for path `path` (one per path and step, so never more than [`WAVE`]).
-    fn push(&mut self, path: usize, ray: Ray, contribution: Vec3) {
-        if self.len < WAVE {
-            self.rays[self.len] = ray;
-            self.path[self.len] = path as u8;
-            self.contribution[self.len] = contribution;
-            self.len += 1;
-        }
-    }
-
-    /// Tests all queued rays as one batch and adds the unoccluded contributions.
-    fn resolve(
-        &self,
-        ctx: &RenderContext<'_>,
-        paths: &mut [PathState; WAVE],
-        stats: &mut RenderStats,
-        coherent: bool,
-    ) {
-        if self.len == 0 {
-            return;
-        }
-        let mut blocked = [false; WAVE];
-        stats.rays += self.len as u64;
-        ctx.accel
-            .occluded_batch(&self.rays[..self.len], &mut blocked[..self.len], coherent);
-        for k in 0..self.len {
-            if !blocked[k] {
-                paths[self.path[k] as usize].l += self.contribution[k];
-            }
-        }
-    }
+/// What Russian roulette and the stop rule decided at a vertex.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Fate {
+    /// The path goes on to a BSDF sample.
+    pub continues: bool,
+    /// The factor on the vertex's light sample (the course rule's `1/q` for a
+    /// survivor, else 1).
+    pub scale: f32,
 }
 
 impl PathTracer {
-    /// One light sample (picked ∝ power) at a surface, MIS-weighted against
-    /// BSDF sampling with `strategy` unless the light is delta or the vertex
-    /// cannot bounce (`bounce` false): the shadow ray to test and the radiance it
-    /// brings if unoccluded (before the path throughput). `None` when the sample
-    /// contributes nothing.
-    fn direct(
+    /// The path's ray left the scene: it sees the environment light (MIS-weighted
+    /// after a non-delta bounce with NEE) or, for a camera ray, the background.
+    /// Ends the path.
+    pub(super) fn on_miss(&self, ctx: &RenderContext<'_>, path: &mut PathState) {
+        let lights = ctx.lights;
+        let dir = path.ray.dir;
+        let le = if lights.environment().is_some() {
+            lights.environment_le(dir)
+        } else if path.depth == 0 {
+            ctx.scene.background
+        } else {
+            Vec3::ZERO
+        };
+        if le != Vec3::ZERO {
+            let w = match lights.environment() {
+                Some(env) => self.bsdf_sample_weight(path.prev_pdf, || {
+                    lights.pmf(env) * lights.environment_pdf(dir)
+                }),
+                None => 1.0,
+            };
+            path.l += path.beta * le * w;
+        }
+        path.alive = false;
+    }
+
+    /// What happens at a hit before shading: a camera ray passes through the back
+    /// of a triangle when the scene culls back faces; Beer's law attenuates the
+    /// segment just travelled inside a dielectric; a `replace_all` decal ends the
+    /// path with its colour. True when a vertex is to be shaded here.
+    pub(super) fn reach_surface(
+        &self,
+        scene: &Scene,
+        path: &mut PathState,
+        hit: &Hit,
+        surf: &Surface<'_>,
+        stats: &mut RenderStats,
+    ) -> bool {
+        let ray = path.ray;
+        if path.depth == 0 && back_of_triangle(scene, hit, &surf.si) {
+            if scene.backface_culling {
+                // The camera ray passes through; no vertex here.
+                path.culled += 1;
+                path.alive = path.culled <= MAX_CULLED_FACES;
+                path.ray = past(&ray, &surf.si, scene.shadow_ray_epsilon);
+                return false;
+            }
+            stats.camera_back_faces += 1;
+        }
+        if let Some(t) = surf.beer_transmittance(hit.t * ray.dir.length()) {
+            path.beta *= t;
+        }
+        if let Some(c) = surf.replace_all {
+            path.l += path.beta * c;
+            path.alive = false;
+            return false;
+        }
+        true
+    }
+
+    /// Adds the emission of an emitter the path's ray hit, MIS-weighted against
+    /// the light sample that could have found it; returns what it added (with
+    /// the throughput), which the course roulette may scale.
+    pub(super) fn on_emitter_hit(
+        &self,
+        lights: &LightSet,
+        path: &mut PathState,
+        surf: &Surface<'_>,
+    ) -> Vec3 {
+        let si = &surf.si;
+        let Some(light) = lights.light_of_object(si.object) else {
+            return Vec3::ZERO;
+        };
+        let le = lights.object_le(light, path.ray.dir, si.front_face);
+        if le == Vec3::ZERO {
+            return Vec3::ZERO;
+        }
+        let w = self.bsdf_sample_weight(path.prev_pdf, || {
+            lights.pmf(light) * lights.pdf_li(light, path.prev_p, si.p, si.ng)
+        });
+        let emitted = path.beta * le * w;
+        path.l += emitted;
+        emitted
+    }
+
+    /// One light sample (picked ∝ power) at a surface with a smooth part, when
+    /// NEE is on: the shadow ray to test and what it adds to the path's estimate
+    /// if unoccluded (throughput included, before the roulette's scale).
+    /// MIS-weighted against BSDF sampling with `strategy` (see
+    /// [`light_sample_weight`](Self::light_sample_weight)). Draws nothing
+    /// without NEE or without a smooth part.
+    pub(super) fn sample_ld(
         &self,
         ctx: &RenderContext<'_>,
+        path: &PathState,
         surf: &Surface<'_>,
         strategy: SamplingStrategy,
         bounce: bool,
-        time: f32,
         rng: &mut Rng,
     ) -> Option<(Ray, Vec3)> {
+        if !(self.nee && surf.bsdf.has_smooth()) {
+            return None;
+        }
         let si = &surf.si;
         let u_pick = rng.next_f32();
         let u = rng.next_2d();
@@ -511,17 +411,106 @@ impl PathTracer {
         if f == Vec3::ZERO || !(ls.pdf > 0.0) || !(pmf > 0.0) {
             return None;
         }
-        let eps = ctx.scene.shadow_ray_epsilon;
-        let shadow = shadow_ray(si.p, si.ng, ls.wi, ls.distance, eps, time);
-        let pl = pmf * ls.pdf;
-        // Full weight where BSDF sampling cannot find this light: delta lights,
-        // the course's AreaLight (not scene geometry), a vertex that stops here.
-        let w = if ls.delta || !bounce || !ctx.lights.can_be_hit(light) {
-            1.0
-        } else {
-            power_heuristic(pl, surf.bsdf.pdf(si.wo, ls.wi, strategy))
+        let shadow = match ls.point_from(si.p) {
+            Some(p_light) => surf.spawn_ray_to(p_light),
+            None => surf.spawn_ray(ls.wi),
         };
-        Some((shadow, f * ls.li * (w / pl)))
+        let pl = pmf * ls.pdf;
+        let findable = !ls.delta && bounce && ctx.lights.can_be_hit(light);
+        let w = self.light_sample_weight(findable, pl, || surf.bsdf.pdf(si.wo, ls.wi, strategy));
+        Some((shadow, path.beta * (f * ls.li * (w / pl))))
+    }
+
+    /// Russian roulette at a vertex whose emission `emitted` is counted, under
+    /// the stop rule (`bounce` false: the vertex may not bounce). A course-rule
+    /// survivor has its emission scaled by `1/q` here and its light sample by
+    /// the returned [`Fate::scale`]; every survivor's throughput is divided by `q`.
+    pub(super) fn roulette(
+        &self,
+        path: &mut PathState,
+        emitted: Vec3,
+        bounce: bool,
+        rng: &mut Rng,
+    ) -> Fate {
+        let mut fate = Fate {
+            continues: bounce,
+            scale: 1.0,
+        };
+        if !bounce || !self.rr {
+            return fate;
+        }
+        let q = match self.roulette {
+            Roulette::Course => survival(path.potential),
+            Roulette::Unbiased if path.depth >= self.rr_depth => max_component(path.beta).min(1.0),
+            Roulette::Unbiased => 1.0,
+        };
+        if q < 1.0 {
+            if !(q > 0.0) || rng.next_f32() >= q {
+                fate.continues = false;
+            } else {
+                if self.roulette == Roulette::Course {
+                    // F' = F / q for the whole vertex estimate.
+                    fate.scale = 1.0 / q;
+                    path.l += emitted * (fate.scale - 1.0);
+                }
+                path.beta /= q;
+            }
+        }
+        fate
+    }
+
+    /// Samples the BSDF for the next ray and updates the throughput, the course
+    /// potential and the MIS state. False (and the path ends) when the sample
+    /// carries nothing.
+    pub(super) fn continue_path(
+        &self,
+        path: &mut PathState,
+        surf: &Surface<'_>,
+        strategy: SamplingStrategy,
+        rng: &mut Rng,
+    ) -> bool {
+        let bsdf = &surf.bsdf;
+        let uc = rng.next_f32();
+        let sampled = bsdf.sample(surf.si.wo, uc, rng.next_2d(), strategy);
+        let Some(bs) = sampled.filter(|bs| bs.weight != Vec3::ZERO && is_finite3(bs.weight)) else {
+            path.alive = false;
+            return false;
+        };
+        path.beta *= bs.weight;
+        if self.rr && self.roulette == Roulette::Course {
+            path.potential *= reflectance(bsdf, &bs);
+        }
+        path.prev_pdf = (!bs.delta).then_some(bs.pdf);
+        path.prev_p = surf.si.p;
+        path.ray = surf.spawn_ray(bs.wi);
+        path.depth += 1;
+        true
+    }
+
+    // ---- MIS: the two sides of the power heuristic
+
+    /// Weight of radiance found by the BSDF sample of pdf `prev_pdf` (`None`:
+    /// camera ray or delta bounce), against the light sample whose pdf for the
+    /// same direction `light_pdf` gives (pick pmf × solid-angle pdf); 1 without NEE.
+    #[inline]
+    fn bsdf_sample_weight(&self, prev_pdf: Option<f32>, light_pdf: impl FnOnce() -> f32) -> f32 {
+        match prev_pdf {
+            Some(pb) if self.nee => power_heuristic(pb, light_pdf()),
+            _ => 1.0,
+        }
+    }
+
+    /// Weight of a light sample of pdf `pl` (pick pmf × solid-angle pdf) against
+    /// the BSDF sample whose pdf `bsdf_pdf` gives, when BSDF sampling could have
+    /// found the light (`findable`); full weight where it cannot: delta lights,
+    /// the course's `AreaLight` (not scene geometry), a vertex that does not bounce.
+    #[inline]
+    fn light_sample_weight(&self, findable: bool, pl: f32, bsdf_pdf: impl FnOnce() -> f32) -> f32 {
+        if findable {
+            power_heuristic(pl, bsdf_pdf())
+        } else {
+            1.0
+        }
     }
 }
 
@@ -559,6 +548,7 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
 }
 
 impl Integrator for PathTracer {
+    /// The reference, [`PathTracer::li_reference`].
     fn li(
         &self,
         ctx: &RenderContext<'_>,
@@ -566,19 +556,12 @@ impl Integrator for PathTracer {
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        let mut l = [Vec3::ZERO];
-        self.trace_wave(
-            ctx,
-            std::slice::from_ref(ray),
-            std::slice::from_mut(rng),
-            stats,
-            &mut l,
-        );
         // Non-finite values go back as they are: the render loop drops and
         // counts them, for every integrator alike.
-        l[0]
+        self.li_reference(ctx, ray, rng, stats)
     }
 
+    /// The engine renders run: waves of [`wave::WAVE`](super::wave::WAVE) paths.
     fn li_batch(
         &self,
         ctx: &RenderContext<'_>,
@@ -587,14 +570,7 @@ impl Integrator for PathTracer {
         stats: &mut RenderStats,
         out: &mut [Vec3],
     ) {
-        let n = rays.len().min(rngs.len()).min(out.len());
-        for ((rays, rngs), out) in rays[..n]
-            .chunks(WAVE)
-            .zip(rngs[..n].chunks_mut(WAVE))
-            .zip(out[..n].chunks_mut(WAVE))
-        {
-            self.trace_wave(ctx, rays, rngs, stats, out);
-        }
+        super::wave::trace(self, ctx, rays, rngs, stats, out);
     }
 }
 

@@ -1,5 +1,5 @@
-//! Secondary rays leaving a surface: offset along the geometric normal so that
-//! they do not re-hit the surface they start on, shared by every integrator.
+//! Camera rays through culled back faces, and the old secondary-ray helpers
+//! (rays now leave surfaces by `Surface::spawn_ray` / `spawn_ray_to`).
 
 use crate::accel::Hit;
 use crate::geometry::{Ray, Shape, SurfaceInteraction};
@@ -7,6 +7,9 @@ use crate::math::fast;
 use crate::scene::Scene;
 use glam::Vec3;
 
+/// Deprecated: the old six-float helper, kept only for `whitted.rs` until its
+/// rewrite; new code uses `Surface::spawn_ray` (`integrator::surface`).
+///
 /// A ray leaving `p` along unit `dir`, its origin pushed by `eps` along the
 /// geometric normal `ng` to the side `dir` goes, reaching up to `distance − eps`
 /// (whole ray for an infinite distance).
@@ -22,6 +25,9 @@ pub fn offset_ray(p: Vec3, ng: Vec3, dir: Vec3, eps: f32, distance: f32, time: f
     ray
 }
 
+/// Deprecated: the old six-float helper, kept only for `whitted.rs` until its
+/// rewrite; new code uses `Surface::spawn_ray_to` (`integrator::surface`).
+///
 /// A shadow ray from surface point `p` (geometric normal `ng`) towards the light
 /// point `p + wi · distance`: the origin is pushed `eps` along `ng`, and the ray is
 /// aimed from there at the light point (not parallel to `wi`), ending `eps` short
@@ -70,7 +76,7 @@ pub fn back_of_triangle(scene: &Scene, hit: &Hit, si: &SurfaceInteraction) -> bo
 /// time, from just beyond the surface.
 pub fn past(ray: &Ray, si: &SurfaceInteraction, eps: f32) -> Ray {
     let dir = ray.dir.normalize_or_zero();
-    let mut next = offset_ray(si.p, si.ng, dir, eps, f32::INFINITY, ray.time);
+    let mut next = si.spawn_ray(dir, eps, ray.time);
     next.dir = ray.dir; // keep the camera ray's parametrisation
     next
 }

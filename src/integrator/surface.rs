@@ -9,7 +9,7 @@ use crate::geometry::{
     Ray, SurfaceInteraction,
     interaction::{Detail, interaction_with},
 };
-use crate::material::Material;
+use crate::material::{Material, MaterialKind};
 use crate::scene::Scene;
 use crate::texture::decal;
 use glam::Vec3;
@@ -26,6 +26,38 @@ pub struct Surface<'a> {
     pub emitted: Vec3,
     /// The ambient reflectance after textures.
     pub ambient: Vec3,
+    /// The scene's `ShadowRayEpsilon` (world units): how far rays leaving here
+    /// start off the surface.
+    pub eps: f32,
+    /// Shutter time of the ray that found this hit, which rays leaving it keep.
+    pub time: f32,
+}
+
+impl Surface<'_> {
+    /// A ray leaving the surface along world direction `wi` (unit), offset by
+    /// [`eps`](Self::eps) to the side `wi` points to, at [`time`](Self::time).
+    #[inline]
+    pub fn spawn_ray(&self, wi: Vec3) -> Ray {
+        self.si.spawn_ray(wi, self.eps, self.time)
+    }
+
+    /// A ray from the surface to world point `p`, ending `eps` short of it
+    /// ([`SurfaceInteraction::spawn_ray_to`]).
+    #[inline]
+    pub fn spawn_ray_to(&self, p: Vec3) -> Ray {
+        self.si.spawn_ray_to(p, self.eps, self.time)
+    }
+
+    /// Beer's law for a ray that reached this hit travelling `distance` (world
+    /// units) inside a dielectric: the transmittance `e^(−c·d)` per channel, with
+    /// `c` the material's `AbsorptionCoefficient`. `None` where nothing is
+    /// absorbed (the ray came from outside, or the material does not absorb).
+    #[inline]
+    pub fn beer_transmittance(&self, distance: f32) -> Option<Vec3> {
+        let c = self.material.absorption_coefficient;
+        let inside = !self.si.front_face && self.material.kind == MaterialKind::Dielectric;
+        (inside && c != Vec3::ZERO).then(|| (-c * distance).exp())
+    }
 }
 
 /// Shades `hit` of `ray` in `scene`, reading trilinear textures at their finest
@@ -104,6 +136,8 @@ pub fn surface_at_footprint<'a>(
         replace_all: shade.replace_all,
         emitted: object.emission.unwrap_or(Vec3::ZERO),
         ambient: shade.ambient,
+        eps: scene.shadow_ray_epsilon,
+        time: ray.time,
     }
 }
 

@@ -130,12 +130,8 @@ impl Whitted {
                 l += branch.weight * self.trace(ctx, &next, depth + 1, rng, stats);
             }
         }
-        if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
-            let c = surf.material.absorption_coefficient;
-            if c != Vec3::ZERO {
-                let d = hit.t * ray.dir.length();
-                l *= (-c * d).exp();
-            }
+        if let Some(t) = surf.beer_transmittance(hit.t * ray.dir.length()) {
+            l *= t;
         }
         l
     }

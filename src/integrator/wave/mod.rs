@@ -1,0 +1,157 @@
+//! The batched path-tracing engine that renders run: up to [`WAVE`] paths
+//! advance together, one vertex per step, so each step's rays and shadow rays
+//! go to the accelerator as batches (coherent packets for camera rays).
+//!
+//! Every vertex is the reference's ([`PathTracer::li_reference`]): the same
+//! per-vertex helpers in the same order, each path drawing only from its own
+//! random stream, so a path's value does not depend on the wave it is traced
+//! in. The one difference is when shadow rays are tested: after every path of
+//! the step has been shaded, which adds the same terms in the same order.
+
+mod shadow;
+
+use super::path::{PathState, PathTracer};
+use super::surface::surface_at;
+use super::{RenderContext, RenderStats};
+use crate::accel::Hit;
+use crate::geometry::Ray;
+use crate::math::Rng;
+use glam::Vec3;
+use shadow::ShadowQueue;
+
+/// Paths traced together.
+pub const WAVE: usize = 64;
+
+/// Radiance along each of `rays` into `out` (as many as the shortest of the
+/// three slices), in waves of [`WAVE`] paths; path `i` draws only from `rngs[i]`.
+pub fn trace(
+    tracer: &PathTracer,
+    ctx: &RenderContext<'_>,
+    rays: &[Ray],
+    rngs: &mut [Rng],
+    stats: &mut RenderStats,
+    out: &mut [Vec3],
+) {
+    let n = rays.len().min(rngs.len()).min(out.len());
+    for ((rays, rngs), out) in rays[..n]
+        .chunks(WAVE)
+        .zip(rngs[..n].chunks_mut(WAVE))
+        .zip(out[..n].chunks_mut(WAVE))
+    {
+        Wave::new(rays).run(tracer, ctx, rngs, stats, out);
+    }
+}
+
+/// The paths of one wave and the indices of those still alive, in order.
+struct Wave {
+    paths: [PathState; WAVE],
+    len: usize,
+    live: [u8; WAVE],
+    live_count: usize,
+}
+
+impl Wave {
+    /// A wave starting the camera rays `rays` (at most [`WAVE`] are used).
+    fn new(rays: &[Ray]) -> Self {
+        let len = rays.len().min(WAVE);
+        let mut wave = Wave {
+            paths: [PathState::default(); WAVE],
+            len,
+            live: [0; WAVE],
+            live_count: len,
+        };
+        for (i, ray) in rays[..len].iter().enumerate() {
+            wave.paths[i] = PathState::new(*ray);
+            wave.live[i] = i as u8;
+        }
+        wave
+    }
+
+    /// Steps the wave until every path has ended; writes path `i`'s estimate to `out[i]`.
+    fn run(
+        mut self,
+        tracer: &PathTracer,
+        ctx: &RenderContext<'_>,
+        rngs: &mut [Rng],
+        stats: &mut RenderStats,
+        out: &mut [Vec3],
+    ) {
+        let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
+        let mut hits = [None; WAVE];
+        let mut shadow = ShadowQueue::default();
+        let mut step = 0u32;
+        while self.live_count > 0 {
+            let live = &self.live[..self.live_count];
+            for (r, &i) in rays.iter_mut().zip(live) {
+                *r = self.paths[i as usize].ray;
+            }
+            stats.rays += live.len() as u64;
+            let coherent = step == 0;
+            ctx.accel
+                .intersect_batch(&rays[..live.len()], &mut hits[..live.len()], coherent);
+            shadow.clear();
+            for (k, &i) in live.iter().enumerate() {
+                let i = i as usize;
+                let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
+                vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
+            }
+            // Shadow rays from camera-ray hits of neighbouring samples are coherent.
+            shadow.resolve(ctx, &mut self.paths, stats, coherent);
+            self.keep_live();
+            step += 1;
+        }
+        for (o, p) in out.iter_mut().zip(&self.paths[..self.len]) {
+            *o = p.l;
+        }
+    }
+
+    /// Drops the paths that ended from the live list, keeping the order.
+    fn keep_live(&mut self) {
+        let mut kept = 0;
+        for k in 0..self.live_count {
+            let i = self.live[k];
+            if self.paths[i as usize].alive {
+                self.live[kept] = i;
+                kept += 1;
+            }
+        }
+        self.live_count = kept;
+    }
+}
+
+/// Advances path `index` by one vertex, as one turn of the reference's loop:
+/// its ray's `hit` (or miss), emission, a light sample queued in `shadow`,
+/// Russian roulette and the next BSDF sample. Clears `path.alive` when the path ends.
+#[allow(clippy::too_many_arguments)]
+fn vertex(
+    tracer: &PathTracer,
+    ctx: &RenderContext<'_>,
+    path: &mut PathState,
+    hit: Option<Hit>,
+    index: usize,
+    rng: &mut Rng,
+    shadow: &mut ShadowQueue,
+    stats: &mut RenderStats,
+) {
+    let Some(hit) = hit else {
+        tracer.on_miss(ctx, path);
+        return;
+    };
+    let surf = surface_at(ctx.scene, &path.ray, &hit);
+    if !tracer.reach_surface(ctx.scene, path, &hit, &surf, stats) {
+        return;
+    }
+    let emitted = tracer.on_emitter_hit(ctx.lights, path, &surf);
+    let strategy = tracer.strategy(surf.bsdf.ks);
+    let bounce = tracer.may_bounce(path.depth);
+    let ld = tracer.sample_ld(ctx, path, &surf, strategy, bounce, rng);
+    let fate = tracer.roulette(path, emitted, bounce, rng);
+    if let Some((ray, c)) = ld {
+        shadow.push(index, ray, c * fate.scale);
+    }
+    if !fate.continues {
+        path.alive = false;
+        return;
+    }
+    tracer.continue_path(path, &surf, strategy, rng);
+}
