@@ -1,0 +1,320 @@
+//! The batched engine renders run (`PathTracer::li_batch`, `integrator::wave`)
+//! against the one-ray reference (`PathTracer::li_reference`), sample by sample:
+//! the same rays and per-sample random streams must give the same radiance, on
+//! a scene that holds every material kind, every BRDF and every light kind,
+//! under every path-tracing variant.
+
+use ember::accel::{self, Backend};
+use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
+use ember::geometry::{Instance, Ray, Shape, Sphere, TriangleMesh};
+use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
+use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
+use ember::light::{EnvMapping, LightDesc};
+use ember::material::{Material, MaterialKind};
+use ember::math::Rng;
+use ember::render::scene_lights;
+use ember::scene::{Object, Scene};
+use ember::texture::ImageData;
+use glam::{Affine3A, Vec3};
+use std::sync::Arc;
+
+fn brdf(kind: BrdfKind, exponent: f32, normalized: bool) -> Option<BrdfParams> {
+    Some(BrdfParams {
+        kind,
+        exponent,
+        normalized,
+        kd_fresnel: kind == BrdfKind::TorranceSparrow,
+        refractive_index: (kind == BrdfKind::TorranceSparrow).then_some(1.5),
+    })
+}
+
+/// A plain material with diffuse `kd`, specular `ks` and `brdf` (`None`: classic Blinn-Phong).
+fn plain(kd: f32, ks: f32, brdf: Option<BrdfParams>) -> Material {
+    Material {
+        diffuse: Vec3::new(kd, 0.8 * kd, 0.6 * kd),
+        specular: Vec3::splat(ks),
+        phong_exponent: 20.0,
+        brdf,
+        ..Default::default()
+    }
+}
+
+/// Every material kind and every BRDF, one per object.
+fn materials() -> Vec<Material> {
+    let mut m = vec![
+        plain(0.7, 0.0, brdf(BrdfKind::ModifiedPhong, 1.0, true)),
+        plain(0.4, 0.4, None),
+        plain(0.3, 0.5, brdf(BrdfKind::OriginalPhong, 30.0, false)),
+        plain(0.3, 0.5, brdf(BrdfKind::ModifiedPhong, 30.0, true)),
+        plain(0.3, 0.5, brdf(BrdfKind::OriginalBlinnPhong, 50.0, false)),
+        plain(0.3, 0.5, brdf(BrdfKind::ModifiedBlinnPhong, 50.0, true)),
+        plain(0.3, 0.5, brdf(BrdfKind::TorranceSparrow, 60.0, false)),
+    ];
+    m.push(Material {
+        kind: MaterialKind::Mirror,
+        mirror: Vec3::splat(0.8),
+        ..plain(0.1, 0.0, None)
+    });
+    m.push(Material {
+        kind: MaterialKind::Dielectric,
+        refraction_index: 1.5,
+        absorption_coefficient: Vec3::new(0.5, 0.2, 0.1),
+        ..plain(0.0, 0.0, None)
+    });
+    m.push(Material {
+        kind: MaterialKind::Conductor,
+        refraction_index: 0.4,
+        absorption_index: 3.0,
+        mirror: Vec3::splat(0.9),
+        roughness: 0.1,
+        ..plain(0.0, 0.0, None)
+    });
+    m
+}
+
+fn add(s: &mut Scene, shape: Shape, m: Affine3A, material: Material, emission: Option<Vec3>) {
+    s.shapes.push(shape);
+    s.materials.push(material);
+    let i = s.objects.len();
+    s.objects.push(Object {
+        name: format!("Object {i}"),
+        instance: Instance {
+            shape: (s.shapes.len() - 1) as u32,
+            object_to_world: m,
+            motion: Vec3::ZERO,
+        },
+        material: (s.materials.len() - 1) as u32,
+        textures: vec![],
+        emission,
+        flat_shading: false,
+    });
+}
+
+fn quad(corners: [Vec3; 4]) -> Shape {
+    Shape::Mesh(TriangleMesh {
+        positions: corners.to_vec(),
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+        ..Default::default()
+    })
+}
+
+/// A 16 × 8 lat-long sky, brighter towards +y, so importance sampling matters.
+fn sky() -> LightDesc {
+    let texels = (0..128)
+        .map(|i| Vec3::new(0.2, 0.3, 0.4) * (1.0 + (i / 16) as f32 * 0.5))
+        .collect();
+    LightDesc::Environment {
+        image: Arc::new(ImageData {
+            path: "sky.hdr".into(),
+            width: 16,
+            height: 8,
+            texels,
+            hdr: true,
+        }),
+        mapping: EnvMapping::LatLong,
+        scale: 1.0,
+    }
+}
+
+/// A floor, one sphere per material after the first, a one-sided mesh light, an
+/// ellipsoid light, and a point, spot, directional, area and environment light.
+fn scene() -> Scene {
+    let mut s = Scene {
+        source: "wave.xml".into(),
+        background: Vec3::new(0.1, 0.0, 0.0),
+        background_texture: None,
+        max_recursion_depth: 4,
+        shadow_ray_epsilon: 1e-4,
+        intersection_test_epsilon: 1e-6,
+        backface_culling: false,
+        cameras: vec![],
+        ambient_light: Vec3::ZERO,
+        lights: vec![],
+        materials: vec![],
+        textures: vec![],
+        shapes: vec![],
+        objects: vec![],
+    };
+    let mut ms = materials().into_iter();
+    let floor = [(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)];
+    let floor = quad(floor.map(|(x, y)| Vec3::new(x, y, 0.0)));
+    add(&mut s, floor, Affine3A::IDENTITY, ms.next().unwrap(), None);
+    for (k, m) in ms.enumerate() {
+        let (x, y) = ((k % 3) as f32 - 1.0, (k / 3) as f32 - 1.0);
+        let sphere = Shape::Sphere(Sphere {
+            center: Vec3::new(1.2 * x, 1.2 * y, 0.45),
+            radius: 0.45,
+        });
+        add(&mut s, sphere, Affine3A::IDENTITY, m, None);
+    }
+    // Winding normal −z: the mesh light faces the floor.
+    let light = quad([
+        Vec3::new(-0.5, -0.5, 2.5),
+        Vec3::new(-0.5, 0.5, 2.5),
+        Vec3::new(0.5, 0.5, 2.5),
+        Vec3::new(0.5, -0.5, 2.5),
+    ]);
+    add(
+        &mut s,
+        light,
+        Affine3A::IDENTITY,
+        plain(0.0, 0.0, None),
+        Some(Vec3::splat(4.0)),
+    );
+    let ellipsoid = Shape::Sphere(Sphere {
+        center: Vec3::ZERO,
+        radius: 0.2,
+    });
+    let xf = Affine3A::from_translation(Vec3::new(2.0, 1.5, 1.8))
+        * Affine3A::from_scale(Vec3::new(2.0, 0.5, 1.0));
+    add(
+        &mut s,
+        ellipsoid,
+        xf,
+        plain(0.0, 0.0, None),
+        Some(Vec3::splat(6.0)),
+    );
+    s.lights = vec![
+        LightDesc::Point {
+            position: Vec3::new(-2.0, 1.0, 2.0),
+            intensity: Vec3::splat(3.0),
+        },
+        LightDesc::Spot {
+            position: Vec3::new(1.0, -2.0, 2.5),
+            direction: Vec3::new(-0.3, 0.6, -1.0),
+            intensity: Vec3::new(6.0, 5.0, 4.0),
+            coverage_deg: 40.0,
+            falloff_deg: 25.0,
+        },
+        LightDesc::Directional {
+            direction: Vec3::new(0.3, 0.2, -1.0),
+            radiance: Vec3::splat(0.5),
+        },
+        LightDesc::Area {
+            center: Vec3::new(-2.0, -2.0, 2.0),
+            edge_u: Vec3::new(1.0, 0.0, 0.0),
+            edge_v: Vec3::new(0.0, 1.0, 0.2),
+            radiance: Vec3::splat(3.0),
+        },
+        sky(),
+    ];
+    s
+}
+
+/// Rays from above the scene towards random points of the floor.
+fn rays(n: usize) -> Vec<Ray> {
+    let mut rng = Rng::new(11, 3);
+    let eye = Vec3::new(0.3, -5.0, 3.5);
+    (0..n)
+        .map(|_| {
+            let u = rng.next_2d();
+            let target = Vec3::new(8.0 * u.x - 4.0, 8.0 * u.y - 4.0, 0.0);
+            Ray::new(eye, (target - eye).normalize())
+        })
+        .collect()
+}
+
+/// Every variant: sampling, NEE and roulette on or off, both roulette rules,
+/// truncated and converged depths, and each forced sampling strategy.
+fn variants() -> Vec<(String, PathTracer)> {
+    let mut out = Vec::new();
+    for bits in 0..8u32 {
+        let p = PathTracingParams {
+            importance_sampling: bits & 1 != 0,
+            next_event_estimation: bits & 2 != 0,
+            russian_roulette: bits & 4 != 0,
+        };
+        for roulette in [Roulette::Course, Roulette::Unbiased] {
+            let ov = PathOverrides {
+                roulette: Some(roulette),
+                ..Default::default()
+            };
+            out.push((format!("{p:?} {roulette:?}"), PathTracer::new(p, 4, &ov)));
+        }
+        let conv = PathOverrides::converged();
+        out.push((format!("{p:?} converged"), PathTracer::new(p, 4, &conv)));
+    }
+    for s in [
+        SamplingStrategy::Uniform,
+        SamplingStrategy::Cosine,
+        SamplingStrategy::Brdf,
+    ] {
+        let ov = PathOverrides {
+            sampling: Some(s),
+            nee: Some(true),
+            ..Default::default()
+        };
+        let p = PathTracingParams::default();
+        out.push((format!("forced {s:?}"), PathTracer::new(p, 4, &ov)));
+    }
+    out
+}
+
+/// Compares the wave with the reference for every variant on `scene`; returns
+/// how many samples carried light.
+fn wave_equals_reference(scene: &Scene, backend: Backend) -> usize {
+    let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
+    let lights = scene_lights(scene);
+    let ctx = RenderContext {
+        scene,
+        accel: accel.as_ref(),
+        lights: &lights,
+    };
+    // More rays than one wave, and a count that is not a multiple of it.
+    let rays = rays(150);
+    let mut lit = 0;
+    for (name, t) in variants() {
+        let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(9, i as u64)).collect();
+        let mut wave = vec![Vec3::ZERO; rays.len()];
+        let mut stats = RenderStats::default();
+        t.li_batch(&ctx, &rays, &mut rngs, &mut stats, &mut wave);
+        let mut ref_stats = RenderStats::default();
+        for (i, ray) in rays.iter().enumerate() {
+            let mut rng = Rng::new(9, i as u64);
+            let reference = t.li_reference(&ctx, ray, &mut rng, &mut ref_stats);
+            // The BVH answers a batch ray by ray: bit-identical. Embree's
+            // packet kernels may round t in the last bits.
+            let same = match backend {
+                Backend::Embree => {
+                    (reference - wave[i]).abs().max_element()
+                        <= 1e-4 * reference.abs().max_element().max(1.0)
+                }
+                _ => reference.to_array().map(f32::to_bits) == wave[i].to_array().map(f32::to_bits),
+            };
+            assert!(
+                same,
+                "{backend} {name} sample {i}: reference {reference} vs wave {}",
+                wave[i]
+            );
+            lit += (reference != Vec3::ZERO) as usize;
+        }
+        if backend != Backend::Embree {
+            assert_eq!(stats.rays, ref_stats.rays, "{name}: rays traced");
+        }
+    }
+    lit
+}
+
+#[test]
+fn wave_equals_the_reference_sample_by_sample() {
+    let s = scene();
+    let lit = wave_equals_reference(&s, Backend::Bvh);
+    // Most samples see something (every variant, 150 rays each).
+    assert!(
+        lit > variants().len() * 100,
+        "only {lit} samples carry light"
+    );
+}
+
+#[test]
+fn wave_equals_the_reference_with_back_face_culling() {
+    let mut s = scene();
+    s.backface_culling = true;
+    wave_equals_reference(&s, Backend::Bvh);
+}
+
+#[cfg(feature = "embree")]
+#[test]
+fn wave_matches_the_reference_on_embree() {
+    wave_equals_reference(&scene(), Backend::Embree);
+}
