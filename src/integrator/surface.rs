@@ -368,6 +368,56 @@ mod tests {
     }
 
     #[test]
+    fn rays_leave_with_the_scene_epsilon_and_time() {
+        let s = scene(vec![], vec![]);
+        let mut ray = Ray::new(Vec3::new(3.0, 2.0, 3.0), -Vec3::Z);
+        ray.time = 0.25;
+        let surf = surface_at(&s, &ray, &hit(3.0, 0.25, 0.5, 1, 0));
+        assert_eq!((surf.eps, surf.time), (1e-3, 0.25));
+        // Leaving along a direction: offset to the side it points to.
+        let up = surf.spawn_ray(Vec3::Z);
+        assert!((up.origin - (surf.si.p + Vec3::Z * 1e-3)).length() < 1e-7);
+        assert_eq!((up.dir, up.t_max, up.time), (Vec3::Z, f32::INFINITY, 0.25));
+        let down = surf.spawn_ray(-Vec3::Z);
+        assert!((down.origin - (surf.si.p - Vec3::Z * 1e-3)).length() < 1e-7);
+        // Towards a point: aimed from the offset origin, ending eps short of it.
+        let target = surf.si.p + Vec3::new(0.0, 3.0, 4.0);
+        let to = surf.spawn_ray_to(target);
+        assert!((to.origin - (surf.si.p + Vec3::Z * 1e-3)).length() < 1e-7);
+        let reach = to.origin + to.dir * (to.t_max + 1e-3);
+        assert!((reach - target).length() < 1e-3, "{reach} vs {target}");
+        assert!((to.dir.length() - 1.0).abs() < 1e-6 && to.time == 0.25);
+        assert!(to.t_max < (target - to.origin).length() - 0.9e-3);
+        let below = surf.spawn_ray_to(surf.si.p - Vec3::new(0.0, 0.0, 2.0));
+        assert!(below.origin.z < surf.si.p.z);
+    }
+
+    #[test]
+    fn beer_attenuates_only_inside_an_absorbing_dielectric() {
+        let mut s = scene(vec![], vec![]);
+        let c = Vec3::new(0.5, 0.2, 0.0);
+        s.materials[2].absorption_coefficient = c;
+        let outside = Ray::new(Vec3::new(10.0, 0.0, 5.0), -Vec3::Z);
+        assert_eq!(
+            surface_at(&s, &outside, &hit(4.0, 0.0, 0.0, 2, 0)).beer_transmittance(4.0),
+            None
+        );
+        let inside = Ray::new(Vec3::new(10.0, 0.0, 0.0), Vec3::Z);
+        let surf = surface_at(&s, &inside, &hit(1.0, 0.0, 0.0, 2, 0));
+        let t = surf.beer_transmittance(2.0).unwrap();
+        assert!((t - (-c * 2.0).exp()).abs().max_element() < 1e-7, "{t}");
+        assert_eq!(t.z, 1.0);
+        // A mirror is not a medium, even seen from behind.
+        let behind = Ray::new(Vec3::new(3.0, 2.0, -3.0), Vec3::Z);
+        let mirror = surface_at(&s, &behind, &hit(3.0, 0.25, 0.5, 1, 0));
+        assert!(!mirror.si.front_face && mirror.beer_transmittance(2.0).is_none());
+        // Nothing absorbed: no factor at all.
+        s.materials[2].absorption_coefficient = Vec3::ZERO;
+        let surf = surface_at(&s, &inside, &hit(1.0, 0.0, 0.0, 2, 0));
+        assert!(surf.beer_transmittance(2.0).is_none());
+    }
+
+    #[test]
     fn dielectrics_know_their_side() {
         let s = scene(vec![], vec![]);
         let outside = Ray::new(Vec3::new(10.0, 0.0, 5.0), -Vec3::Z);
