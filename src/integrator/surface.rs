@@ -9,7 +9,7 @@ use crate::geometry::{
     Ray, SurfaceInteraction,
     interaction::{Detail, interaction_with},
 };
-use crate::material::Material;
+use crate::material::{Material, MaterialKind};
 use crate::scene::Scene;
 use crate::texture::decal;
 use glam::Vec3;
@@ -26,6 +26,38 @@ pub struct Surface<'a> {
     pub emitted: Vec3,
     /// The ambient reflectance after textures.
     pub ambient: Vec3,
+    /// The scene's `ShadowRayEpsilon` (world units): how far rays leaving here
+    /// start off the surface.
+    pub eps: f32,
+    /// Shutter time of the ray that found this hit, which rays leaving it keep.
+    pub time: f32,
+}
+
+impl Surface<'_> {
+    /// A ray leaving the surface along world direction `wi` (unit), offset by
+    /// [`eps`](Self::eps) to the side `wi` points to, at [`time`](Self::time).
+    #[inline]
+    pub fn spawn_ray(&self, wi: Vec3) -> Ray {
+        self.si.spawn_ray(wi, self.eps, self.time)
+    }
+
+    /// A ray from the surface to world point `p`, ending `eps` short of it
+    /// ([`SurfaceInteraction::spawn_ray_to`]).
+    #[inline]
+    pub fn spawn_ray_to(&self, p: Vec3) -> Ray {
+        self.si.spawn_ray_to(p, self.eps, self.time)
+    }
+
+    /// Beer's law for a ray that reached this hit travelling `distance` (world
+    /// units) inside a dielectric: the transmittance `e^(−c·d)` per channel, with
+    /// `c` the material's `AbsorptionCoefficient`. `None` where nothing is
+    /// absorbed (the ray came from outside, or the material does not absorb).
+    #[inline]
+    pub fn beer_transmittance(&self, distance: f32) -> Option<Vec3> {
+        let c = self.material.absorption_coefficient;
+        let inside = !self.si.front_face && self.material.kind == MaterialKind::Dielectric;
+        (inside && c != Vec3::ZERO).then(|| (-c * distance).exp())
+    }
 }
 
 /// Shades `hit` of `ray` in `scene`, reading trilinear textures at their finest
@@ -104,6 +136,8 @@ pub fn surface_at_footprint<'a>(
         replace_all: shade.replace_all,
         emitted: object.emission.unwrap_or(Vec3::ZERO),
         ambient: shade.ambient,
+        eps: scene.shadow_ray_epsilon,
+        time: ray.time,
     }
 }
 
@@ -331,6 +365,56 @@ mod tests {
             );
             assert!((full.uv - Vec2::new(0.75, 0.5)).length() < 1e-6);
         }
+    }
+
+    #[test]
+    fn rays_leave_with_the_scene_epsilon_and_time() {
+        let s = scene(vec![], vec![]);
+        let mut ray = Ray::new(Vec3::new(3.0, 2.0, 3.0), -Vec3::Z);
+        ray.time = 0.25;
+        let surf = surface_at(&s, &ray, &hit(3.0, 0.25, 0.5, 1, 0));
+        assert_eq!((surf.eps, surf.time), (1e-3, 0.25));
+        // Leaving along a direction: offset to the side it points to.
+        let up = surf.spawn_ray(Vec3::Z);
+        assert!((up.origin - (surf.si.p + Vec3::Z * 1e-3)).length() < 1e-7);
+        assert_eq!((up.dir, up.t_max, up.time), (Vec3::Z, f32::INFINITY, 0.25));
+        let down = surf.spawn_ray(-Vec3::Z);
+        assert!((down.origin - (surf.si.p - Vec3::Z * 1e-3)).length() < 1e-7);
+        // Towards a point: aimed from the offset origin, ending eps short of it.
+        let target = surf.si.p + Vec3::new(0.0, 3.0, 4.0);
+        let to = surf.spawn_ray_to(target);
+        assert!((to.origin - (surf.si.p + Vec3::Z * 1e-3)).length() < 1e-7);
+        let reach = to.origin + to.dir * (to.t_max + 1e-3);
+        assert!((reach - target).length() < 1e-3, "{reach} vs {target}");
+        assert!((to.dir.length() - 1.0).abs() < 1e-6 && to.time == 0.25);
+        assert!(to.t_max < (target - to.origin).length() - 0.9e-3);
+        let below = surf.spawn_ray_to(surf.si.p - Vec3::new(0.0, 0.0, 2.0));
+        assert!(below.origin.z < surf.si.p.z);
+    }
+
+    #[test]
+    fn beer_attenuates_only_inside_an_absorbing_dielectric() {
+        let mut s = scene(vec![], vec![]);
+        let c = Vec3::new(0.5, 0.2, 0.0);
+        s.materials[2].absorption_coefficient = c;
+        let outside = Ray::new(Vec3::new(10.0, 0.0, 5.0), -Vec3::Z);
+        assert_eq!(
+            surface_at(&s, &outside, &hit(4.0, 0.0, 0.0, 2, 0)).beer_transmittance(4.0),
+            None
+        );
+        let inside = Ray::new(Vec3::new(10.0, 0.0, 0.0), Vec3::Z);
+        let surf = surface_at(&s, &inside, &hit(1.0, 0.0, 0.0, 2, 0));
+        let t = surf.beer_transmittance(2.0).unwrap();
+        assert!((t - (-c * 2.0).exp()).abs().max_element() < 1e-7, "{t}");
+        assert_eq!(t.z, 1.0);
+        // A mirror is not a medium, even seen from behind.
+        let behind = Ray::new(Vec3::new(3.0, 2.0, -3.0), Vec3::Z);
+        let mirror = surface_at(&s, &behind, &hit(3.0, 0.25, 0.5, 1, 0));
+        assert!(!mirror.si.front_face && mirror.beer_transmittance(2.0).is_none());
+        // Nothing absorbed: no factor at all.
+        s.materials[2].absorption_coefficient = Vec3::ZERO;
+        let surf = surface_at(&s, &inside, &hit(1.0, 0.0, 0.0, 2, 0));
+        assert!(surf.beer_transmittance(2.0).is_none());
     }
 
     #[test]

@@ -164,12 +164,8 @@ impl Whitted {
         let si = &surf.si;
         let eps = scene.shadow_ray_epsilon;
         let mut throughput = throughput;
-        if !si.front_face && surf.material.kind == MaterialKind::Dielectric {
-            let c = surf.material.absorption_coefficient;
-            if c != Vec3::ZERO {
-                let d = hit.t * ray.dir.length();
-                throughput *= (-c * d).exp();
-            }
+        if let Some(t) = surf.beer_transmittance(hit.t * ray.dir.length()) {
+            throughput *= t;
         }
         if depth < scene.max_recursion_depth {
             let u = rng.next_2d();
