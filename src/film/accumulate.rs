@@ -98,7 +98,15 @@ pub fn to_fixed(v: f32) -> i128 {
         v.clamp(-FIXED_LIMIT, FIXED_LIMIT)
     };
     // f32 × 2^32 is exact in f64; the rounding is the only step and is deterministic.
-    (v as f64 * FIXED_SCALE).round() as i128
+    let x = (v as f64 * FIXED_SCALE).round();
+    // Below 2^63 (radiance under 2^31, i.e. always but for the wildest fireflies)
+    // the hardware f64 → i64 conversion gives the same integer as the
+    // software f64 → i128 one, at a fraction of its cost.
+    if x.abs() < 9.223_372_036_854_775e18 {
+        x as i64 as i128
+    } else {
+        x as i128
+    }
 }
 
 /// One pixel's fixed-point sums: weighted red, green, blue and the weight sum,
@@ -380,6 +388,19 @@ mod tests {
         assert_eq!(to_fixed(f32::INFINITY), 1i128 << 80);
         assert_eq!(to_fixed(1e-10), 0);
         assert_eq!(to_fixed(3e-10), 1);
+        // Both conversion paths agree with the exact rounding, up to the limit.
+        for v in [
+            1.5f32,
+            -2.5,
+            123456.78,
+            -2147483648.0,
+            2147483648.0,
+            3.0e9,
+            -3.0e13,
+            2.8e14,
+        ] {
+            assert_eq!(to_fixed(v), (v as f64 * FIXED_SCALE).round() as i128, "{v}");
+        }
     }
 
     #[test]

@@ -30,9 +30,20 @@ pub fn sobol0(i: u32) -> u32 {
     i.reverse_bits()
 }
 
-/// Sobol dimension 1 of index `i`, as a 32-bit binary fraction.
+/// Sobol dimension 1 of index `i`, as a 32-bit binary fraction: the XOR of the
+/// generator columns of `i`'s set bits, looked up a byte at a time
+/// ([`SOBOL_DIM1_BYTES`]) since scrambled indices have all 32 bits in use.
 #[inline]
 pub fn sobol1(i: u32) -> u32 {
+    let t = &SOBOL_DIM1_BYTES;
+    t[0][(i & 0xff) as usize]
+        ^ t[1][((i >> 8) & 0xff) as usize]
+        ^ t[2][((i >> 16) & 0xff) as usize]
+        ^ t[3][(i >> 24) as usize]
+}
+
+/// The plain definition of [`sobol1`], bit by bit (the specification it is tested against).
+pub fn sobol1_bitwise(i: u32) -> u32 {
     let mut out = 0;
     let mut bits = i;
     let mut k = 0;
@@ -44,6 +55,32 @@ pub fn sobol1(i: u32) -> u32 {
         k += 1;
     }
     out
+}
+
+/// `SOBOL_DIM1_BYTES[b][x]`: the XOR of the generator columns `8b..8b+8` that
+/// byte value `x` selects.
+const SOBOL_DIM1_BYTES: [[u32; 256]; 4] = sobol_dim1_bytes();
+
+const fn sobol_dim1_bytes() -> [[u32; 256]; 4] {
+    let mut t = [[0u32; 256]; 4];
+    let mut b = 0;
+    while b < 4 {
+        let mut x = 0;
+        while x < 256 {
+            let mut out = 0;
+            let mut k = 0;
+            while k < 8 {
+                if x & (1 << k) != 0 {
+                    out ^= SOBOL_DIM1[8 * b + k];
+                }
+                k += 1;
+            }
+            t[b][x] = out;
+            x += 1;
+        }
+        b += 1;
+    }
+    t
 }
 
 /// A hash-based nested uniform (Owen) scramble of a 32-bit binary fraction:
@@ -105,6 +142,17 @@ pub fn shuffled_1d(i: u32, seeds: [u32; 2]) -> f32 {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn table_sobol1_equals_the_bitwise_definition() {
+        let mut x = 0x1234_5678u32;
+        for i in (0..4096).chain([u32::MAX, 1 << 31, 0x8000_0001]) {
+            assert_eq!(sobol1(i), sobol1_bitwise(i), "{i}");
+            x = x.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+            assert_eq!(sobol1(x), sobol1_bitwise(x), "{x}");
+        }
+    }
+
     use super::*;
 
     /// True when the first `2^m` points put one point in every elementary
