@@ -98,14 +98,24 @@ pub fn to_fixed(v: f32) -> i128 {
         v.clamp(-FIXED_LIMIT, FIXED_LIMIT)
     };
     // f32 × 2^32 is exact in f64; the rounding is the only step and is deterministic.
-    let x = (v as f64 * FIXED_SCALE).round();
+    let x = v as f64 * FIXED_SCALE;
     // Below 2^63 (radiance under 2^31, i.e. always but for the wildest fireflies)
-    // the hardware f64 → i64 conversion gives the same integer as the
-    // software f64 → i128 one, at a fraction of its cost.
+    // the hardware f64 → i64 truncation and an exact fraction test give the
+    // same integer as `x.round() as i128` (ties away from zero), without the
+    // libm call and the software i128 conversion.
     if x.abs() < 9.223_372_036_854_775e18 {
-        x as i64 as i128
+        let t = x as i64;
+        let frac = x - t as f64; // exact: both are multiples of x's ulp
+        let away = if frac >= 0.5 {
+            1
+        } else if frac <= -0.5 {
+            -1
+        } else {
+            0
+        };
+        (t + away) as i128
     } else {
-        x as i128
+        x.round() as i128
     }
 }
 
