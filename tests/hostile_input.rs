@@ -273,8 +273,9 @@ fn memory_hungry_commands_are_refused_with_the_figure_and_the_limit() {
 
 #[test]
 fn out_of_range_and_contradictory_flags_are_usage_errors() {
-    let scene = write_scene(&one_pixel_scene("", ONE_MESH), &[]);
-    let scene = scene.to_str().unwrap();
+    let scene_path = write_scene(&one_pixel_scene("", ONE_MESH), &[]);
+    let out_dir = scene_path.parent().unwrap().to_str().unwrap().to_string();
+    let scene = scene_path.to_str().unwrap();
     for (args, names) in [
         (vec!["--spp", "1000000000"], "--spp"),
         (vec!["--spp", "0"], "--spp"),
@@ -298,6 +299,8 @@ fn out_of_range_and_contradictory_flags_are_usage_errors() {
         "path",
         "--spp",
         "1",
+        "--out",
+        &out_dir,
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     for bad in ["nan", "inf", "-1"] {
