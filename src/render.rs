@@ -296,9 +296,7 @@ impl SampleJob<'_> {
         let mut stats = RenderStats::default();
         for (tile, s) in &results {
             film.merge(tile);
-            stats.rays += s.rays;
-            stats.nonfinite_samples += s.nonfinite_samples;
-            stats.camera_back_faces += s.camera_back_faces;
+            stats += *s;
         }
         Some(stats)
     }

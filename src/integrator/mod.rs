@@ -14,6 +14,15 @@ pub struct RenderStats {
     pub camera_back_faces: u64,
 }
 
+impl std::ops::AddAssign for RenderStats {
+    /// Adds another thread's, tile's or pass's counters.
+    fn add_assign(&mut self, other: Self) {
+        self.rays += other.rays;
+        self.nonfinite_samples += other.nonfinite_samples;
+        self.camera_back_faces += other.camera_back_faces;
+    }
+}
+
 pub mod backface_probe;
 pub mod debug;
 pub mod path;

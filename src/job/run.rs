@@ -104,9 +104,7 @@ pub fn run(
         progress.elapsed = start.elapsed().as_secs_f64();
         state.done.insert(range);
         state.nonfinite_samples += stats.nonfinite_samples;
-        outcome.stats.rays += stats.rays;
-        outcome.stats.nonfinite_samples += stats.nonfinite_samples;
-        outcome.stats.camera_back_faces += stats.camera_back_faces;
+        outcome.stats += stats;
         outcome.passes += 1;
         let due = limits.checkpoint.is_some_and(|every| {
             last_checkpoint.elapsed() >= every.saturating_sub(Duration::from_millis(1))
