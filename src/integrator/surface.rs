@@ -54,9 +54,17 @@ impl Surface<'_> {
     /// absorbed (the ray came from outside, or the material does not absorb).
     #[inline]
     pub fn beer_transmittance(&self, distance: f32) -> Option<Vec3> {
-        let c = self.material.absorption_coefficient;
-        let inside = !self.si.front_face && self.material.kind == MaterialKind::Dielectric;
-        (inside && c != Vec3::ZERO).then(|| (-c * distance).exp())
+        self.absorbs()
+            .then(|| (-self.material.absorption_coefficient * distance).exp())
+    }
+
+    /// True when the ray that reached this hit travelled inside an absorbing
+    /// dielectric (so [`beer_transmittance`](Self::beer_transmittance) applies).
+    #[inline]
+    pub fn absorbs(&self) -> bool {
+        !self.si.front_face
+            && self.material.kind == MaterialKind::Dielectric
+            && self.material.absorption_coefficient != Vec3::ZERO
     }
 }
 

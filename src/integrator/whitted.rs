@@ -31,7 +31,6 @@ use crate::bsdf::Bsdf;
 use crate::camera::Camera;
 use crate::geometry::Ray;
 use crate::light::LightSample;
-use crate::material::MaterialKind;
 use crate::math::Rng;
 use crate::texture::{Texture, TextureKind};
 use glam::{Vec2, Vec3};
@@ -186,10 +185,7 @@ impl Whitted {
     /// from the sample's stream.
     fn has_work_to_finish(&self, ctx: &RenderContext<'_>, surf: &Surface<'_>, depth: u32) -> bool {
         let branches = depth < ctx.scene.max_recursion_depth && surf.bsdf.specular.is_some();
-        let absorbs = !surf.si.front_face
-            && surf.material.kind == MaterialKind::Dielectric
-            && surf.material.absorption_coefficient != Vec3::ZERO;
-        branches || absorbs
+        branches || surf.absorbs()
     }
 
     /// Radiance of a ray that left the scene.
