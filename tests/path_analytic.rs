@@ -3,16 +3,19 @@
 //! define the depth semantics), a white furnace, and agreement of all sampling
 //! variants on scenes with a mesh light and an ellipsoid light.
 
+mod common;
+
+use common::hand_built::{add, empty_scene, quad};
 use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
-use ember::geometry::{Instance, Ray, Shape, Sphere, TriangleMesh};
+use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
 use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use ember::light::{EnvMapping, LightDesc};
 use ember::material::Material;
 use ember::math::{Rng, warp};
 use ember::render::scene_lights as build_lights;
-use ember::scene::{Object, Scene};
+use ember::scene::Scene;
 use ember::texture::ImageData;
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
@@ -44,51 +47,6 @@ fn glossy(kd: Vec3, ks: Vec3, exponent: f32) -> Material {
         }),
         ..Default::default()
     }
-}
-
-fn empty_scene(depth: u32) -> Scene {
-    Scene {
-        source: "analytic.xml".into(),
-        background: Vec3::ZERO,
-        background_texture: None,
-        max_recursion_depth: depth,
-        shadow_ray_epsilon: 1e-4,
-        intersection_test_epsilon: 1e-6,
-        backface_culling: false,
-        cameras: vec![],
-        ambient_light: Vec3::ZERO,
-        lights: vec![],
-        materials: vec![],
-        textures: vec![],
-        shapes: vec![],
-        objects: vec![],
-    }
-}
-
-fn add(scene: &mut Scene, shape: Shape, m: Affine3A, material: Material, emission: Option<Vec3>) {
-    scene.shapes.push(shape);
-    scene.materials.push(material);
-    let i = scene.objects.len();
-    scene.objects.push(Object {
-        name: format!("Object {i}"),
-        instance: Instance {
-            shape: (scene.shapes.len() - 1) as u32,
-            object_to_world: m,
-            motion: Vec3::ZERO,
-        },
-        material: (scene.materials.len() - 1) as u32,
-        textures: vec![],
-        emission,
-        flat_shading: false,
-    });
-}
-
-fn quad(corners: [Vec3; 4]) -> Shape {
-    Shape::Mesh(TriangleMesh {
-        positions: corners.to_vec(),
-        indices: vec![[0, 1, 2], [0, 2, 3]],
-        ..Default::default()
-    })
 }
 
 /// Mean and standard error of `n` path samples along rays from `ray_of`.
@@ -153,7 +111,7 @@ fn assert_close(what: &str, got: (Vec3, Vec3), expect: Vec3, rel: f32) {
 }
 
 fn closed_sphere(rho: f32, le: Vec3) -> Scene {
-    let mut s = empty_scene(3);
+    let mut s = empty_scene("analytic.xml", 3);
     add(
         &mut s,
         Shape::Sphere(Sphere {
@@ -270,7 +228,7 @@ fn constant_env(value: Vec3) -> LightDesc {
 fn white_furnace_returns_the_environment() {
     // Two albedo-1 spheres that see each other, in a constant environment.
     let env = Vec3::new(0.8, 1.0, 1.2);
-    let mut scene = empty_scene(5);
+    let mut scene = empty_scene("analytic.xml", 5);
     scene.lights.push(constant_env(env));
     add(
         &mut scene,
@@ -313,7 +271,7 @@ fn add_floor(s: &mut Scene, albedo: Vec3) {
 
 /// A floor, a glossy sphere and a one-sided quad light facing down.
 fn mesh_light_scene() -> Scene {
-    let mut s = empty_scene(3);
+    let mut s = empty_scene("analytic.xml", 3);
     add_floor(&mut s, Vec3::new(0.7, 0.6, 0.5));
     add(
         &mut s,
@@ -488,7 +446,7 @@ fn batched_paths_equal_single_paths() {
 #[test]
 fn area_lights_get_full_weight_in_next_event_estimation() {
     use ember::integrator::whitted::Whitted;
-    let mut s = empty_scene(1);
+    let mut s = empty_scene("analytic.xml", 1);
     add_floor(&mut s, Vec3::splat(0.5));
     // A large light close to the floor: BSDF sampling would find much of it.
     s.lights.push(LightDesc::Area {

@@ -4,16 +4,19 @@
 //! a scene that holds every material kind, every BRDF and every light kind,
 //! under every path-tracing variant.
 
+mod common;
+
+use common::hand_built::{add, empty_scene, quad};
 use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
-use ember::geometry::{Instance, Ray, Shape, Sphere, TriangleMesh};
+use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
 use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use ember::light::{EnvMapping, LightDesc};
 use ember::material::{Material, MaterialKind};
 use ember::math::Rng;
 use ember::render::scene_lights;
-use ember::scene::{Object, Scene};
+use ember::scene::Scene;
 use ember::texture::ImageData;
 use glam::{Affine3A, Vec3};
 use std::sync::Arc;
@@ -72,32 +75,6 @@ fn materials() -> Vec<Material> {
     m
 }
 
-fn add(s: &mut Scene, shape: Shape, m: Affine3A, material: Material, emission: Option<Vec3>) {
-    s.shapes.push(shape);
-    s.materials.push(material);
-    let i = s.objects.len();
-    s.objects.push(Object {
-        name: format!("Object {i}"),
-        instance: Instance {
-            shape: (s.shapes.len() - 1) as u32,
-            object_to_world: m,
-            motion: Vec3::ZERO,
-        },
-        material: (s.materials.len() - 1) as u32,
-        textures: vec![],
-        emission,
-        flat_shading: false,
-    });
-}
-
-fn quad(corners: [Vec3; 4]) -> Shape {
-    Shape::Mesh(TriangleMesh {
-        positions: corners.to_vec(),
-        indices: vec![[0, 1, 2], [0, 2, 3]],
-        ..Default::default()
-    })
-}
-
 /// A 16 × 8 lat-long sky, brighter towards +y, so importance sampling matters.
 fn sky() -> LightDesc {
     let texels = (0..128)
@@ -119,22 +96,8 @@ fn sky() -> LightDesc {
 /// A floor, one sphere per material after the first, a one-sided mesh light, an
 /// ellipsoid light, and a point, spot, directional, area and environment light.
 fn scene() -> Scene {
-    let mut s = Scene {
-        source: "wave.xml".into(),
-        background: Vec3::new(0.1, 0.0, 0.0),
-        background_texture: None,
-        max_recursion_depth: 4,
-        shadow_ray_epsilon: 1e-4,
-        intersection_test_epsilon: 1e-6,
-        backface_culling: false,
-        cameras: vec![],
-        ambient_light: Vec3::ZERO,
-        lights: vec![],
-        materials: vec![],
-        textures: vec![],
-        shapes: vec![],
-        objects: vec![],
-    };
+    let mut s = empty_scene("wave.xml", 4);
+    s.background = Vec3::new(0.1, 0.0, 0.0);
     let mut ms = materials().into_iter();
     let floor = [(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)];
     let floor = quad(floor.map(|(x, y)| Vec3::new(x, y, 0.0)));

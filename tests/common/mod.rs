@@ -2,6 +2,7 @@
 //! shared course scenes ([`shared`]).
 #![allow(dead_code)]
 
+pub mod hand_built;
 pub mod shared;
 
 use ember::scene::{LoadOptions, LoadedScene, SceneError, load};
