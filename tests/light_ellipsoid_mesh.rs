@@ -8,6 +8,8 @@
 //! `../shared/scenes/course-2019`; skips with a message where it is absent, and
 //! fails under `CI=true` where `../shared` is present but the scene is not.
 
+mod common;
+
 use ember::accel::{self, Backend};
 use ember::camera::Camera;
 use ember::compare::{RgbImage, compare, read_image};
@@ -16,30 +18,11 @@ use ember::integrator::whitted::Whitted;
 use ember::render::{RenderOptions, render_camera, scene_lights};
 use ember::scene::{LoadOptions, Scene, load};
 use std::fmt::Write as _;
-use std::path::PathBuf;
 
 const SCENE: &str = "course-2019/hw6/directLighting/cornellbox_jaroslav_glossy_area_ellipsoid.xml";
 /// Render size divisor: 512² → 64².
 const SHRINK: usize = 8;
 const SPP: u32 = 256;
-
-/// `../shared/scenes/<rel>`, or `None` (printing why) when it cannot be used.
-fn shared_scene(rel: &str) -> Option<PathBuf> {
-    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared");
-    let path = shared.join("scenes").join(rel);
-    if path.is_file() {
-        return Some(path);
-    }
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    assert!(
-        !(ci && shared.is_dir()),
-        "CI=true: {} is missing although {} exists",
-        path.display(),
-        shared.display()
-    );
-    eprintln!("skipping: {} not found", path.display());
-    None
-}
 
 /// A `LightMesh` approximating the sphere of `radius` around the origin by a
 /// latitude–longitude grid (`rings` × `segments` quads, the poles as fans),
@@ -187,7 +170,7 @@ fn load_text(xml: &str) -> Scene {
 
 #[test]
 fn ellipsoid_light_agrees_with_its_tessellated_mesh_light() {
-    let Some(path) = shared_scene(SCENE) else {
+    let Some(path) = common::shared::scene(SCENE) else {
         return;
     };
     let xml = std::fs::read_to_string(&path).unwrap();

@@ -5,6 +5,8 @@
 //! message where it is absent, and fails under `CI=true` where `../shared` is
 //! present but the scene is not.
 
+mod common;
+
 use ember::accel::{self, Accel, Backend};
 use ember::camera::CameraDesc;
 use ember::compare::read_image;
@@ -16,31 +18,12 @@ use ember::scene::{LoadOptions, Scene, load};
 use glam::Vec3;
 use std::path::PathBuf;
 
-/// `../shared/scenes/<rel>`, or `None` (printing why) when it cannot be used.
-/// Under `CI=true` a missing file is a failure where `../shared` exists.
-fn shared_scene(rel: &str) -> Option<PathBuf> {
-    let shared = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared");
-    let path = shared.join("scenes").join(rel);
-    if path.is_file() {
-        return Some(path);
-    }
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    assert!(
-        !(ci && shared.is_dir()),
-        "CI=true: {} is missing although {} exists",
-        path.display(),
-        shared.display()
-    );
-    eprintln!("skipping: {} not found", path.display());
-    None
-}
-
 const BOX: &str = "seed-2018-hw7/cornellbox_path_importance_100.xml";
 /// The render size divisor: 750×600 → 75×60.
 const SHRINK: u32 = 10;
 
 fn load_box() -> Option<(Scene, PathBuf)> {
-    let path = shared_scene(BOX)?;
+    let path = common::shared::scene(BOX)?;
     let scene = load(&path, &LoadOptions::default()).unwrap().scene;
     Some((scene, path))
 }
