@@ -49,6 +49,9 @@ pub struct JobArgs {
     resume: Option<(PathBuf, RenderState)>,
     /// Write the render state beside every image (else only beside partial ones).
     keep_state: bool,
+    /// The scene's hash with its assets, taken once for all cameras (reading
+    /// every asset again per camera would repeat the largest I/O of a render).
+    scene_hash: std::cell::OnceCell<u64>,
 }
 
 impl JobArgs {
@@ -90,6 +93,7 @@ impl JobArgs {
             shard,
             resume,
             keep_state,
+            scene_hash: std::cell::OnceCell::new(),
         })
     }
 
@@ -112,8 +116,14 @@ impl JobArgs {
         interrupt: &Interrupt,
     ) -> anyhow::Result<i32> {
         let cam = Camera::new(camera)?;
-        let hash = scene_hash(&args.scene)
-            .with_context(|| format!("{}: cannot hash the scene", args.scene.display()))?;
+        let hash = match self.scene_hash.get() {
+            Some(&h) => h,
+            None => {
+                let h = scene_hash(&args.scene)
+                    .with_context(|| format!("{}: cannot hash the scene", args.scene.display()))?;
+                *self.scene_hash.get_or_init(|| h)
+            }
+        };
         let meta = JobMeta {
             version: env!("CARGO_PKG_VERSION").into(),
             scene_hash: format!("{hash:016x}"),
