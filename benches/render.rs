@@ -96,11 +96,7 @@ fn main() {
         for &backend in &backends {
             let accel = build_with(backend, Traversal::Fast, &scene.shapes, &scene.instances())
                 .expect("accelerator");
-            let ctx = RenderContext {
-                scene: &scene,
-                accel: accel.as_ref(),
-                lights: &lights,
-            };
+            let ctx = RenderContext::new(&scene, accel.as_ref(), &lights);
             group.bench_function(backend.to_string(), |b| {
                 b.iter(|| {
                     render_camera(&ctx, &camera, integrator.as_ref(), &options).expect("render")

@@ -547,11 +547,7 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
             .map_err(|e| anyhow::anyhow!("{}: {e}", args.scene.display()))?;
     }
     let lights = render::scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let interrupt = crate::job::signals::Interrupt::install()?;
     let options_text = render_options_text(args, ctx.accel.name(), scene.backface_culling);
     for (camera, target) in cameras.into_iter().zip(&targets) {

@@ -115,11 +115,7 @@ fn with_mesh_light(xml: &str) -> String {
 fn render(scene: &Scene) -> RgbImage {
     let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let mut cam = scene.cameras[0].clone();
     cam.width /= SHRINK as u32;
     cam.height /= SHRINK as u32;

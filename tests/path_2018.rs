@@ -41,11 +41,7 @@ fn render_lum(
     seed: u64,
 ) -> Vec<f64> {
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel,
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel, &lights);
     let IntegratorDesc::PathTracing(params) = camera.integrator else {
         panic!(
             "the 2018 box is a path-tracing scene: {:?}",

@@ -59,11 +59,7 @@ fn estimate(
 ) -> (Vec3, Vec3) {
     let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
     let lights = build_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let mut rng = Rng::new(seed, 17);
     let mut stats = RenderStats::default();
     let (mut s, mut s2) = (Vec3::ZERO, Vec3::ZERO);
@@ -391,11 +387,7 @@ fn batched_paths_equal_single_paths() {
     for backend in backends {
         let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
         let lights = build_lights(&scene);
-        let ctx = RenderContext {
-            scene: &scene,
-            accel: accel.as_ref(),
-            lights: &lights,
-        };
+        let ctx = RenderContext::new(&scene, accel.as_ref(), &lights);
         for (is, nee, rr) in [
             (false, false, false),
             (true, true, false),
@@ -457,11 +449,7 @@ fn area_lights_get_full_weight_in_next_event_estimation() {
     });
     let accel = accel::build(Backend::Bvh, &s.shapes, &s.instances()).unwrap();
     let lights = build_lights(&s);
-    let ctx = RenderContext {
-        scene: &s,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&s, accel.as_ref(), &lights);
     let n = 40_000;
     let mut rng = Rng::new(4, 4);
     let mut stats = RenderStats::default();

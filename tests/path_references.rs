@@ -46,11 +46,7 @@ fn shrink(img: &RgbImage, k: usize) -> RgbImage {
 fn render(scene: &Scene, camera: &CameraDesc, spp: u32, ov: PathOverrides) -> RgbImage {
     let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
     let lights = build_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let IntegratorDesc::PathTracing(params) = camera.integrator else {
         panic!("{} is not a path-tracing camera", camera.image_name)
     };

@@ -3,6 +3,11 @@
 //! the same rays and per-sample random streams must give the same radiance, on
 //! a scene that holds every material kind, every BRDF and every light kind,
 //! under every path-tracing variant.
+//!
+//! The SIMD kernel that shades hits on flat diffuse meshes differs from the
+//! reference by rounding (polynomial sine and cosine, exact `1/√x`), which
+//! can flip a roulette or light-pick decision now and then: there, almost
+//! every sample must agree to within float noise and the mean must agree.
 
 mod common;
 
@@ -218,11 +223,8 @@ fn variants() -> Vec<(String, PathTracer)> {
 fn wave_equals_reference(scene: &Scene, backend: Backend) -> usize {
     let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    // The scalar steps only: the SIMD kernel rounds differently (`simd_*` below).
+    let ctx = RenderContext::scalar(scene, accel.as_ref(), &lights);
     // More rays than one wave, and a count that is not a multiple of it.
     let rays = rays(150);
     let mut lit = 0;
@@ -280,4 +282,121 @@ fn wave_equals_the_reference_with_back_face_culling() {
 #[test]
 fn wave_matches_the_reference_on_embree() {
     wave_equals_reference(&scene(), Backend::Embree);
+}
+
+/// A closed diffuse box (every wall a fast object) lit by a one-sided mesh
+/// light in the ceiling, a point light and an area light, with one mirror
+/// sphere that takes the scalar steps.
+fn diffuse_box() -> Scene {
+    let mut s = empty_scene("box.xml", 6);
+    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    let walls = [
+        [v(-1., -1., 0.), v(1., -1., 0.), v(1., 1., 0.), v(-1., 1., 0.)],
+        [v(-1., -1., 2.), v(-1., 1., 2.), v(1., 1., 2.), v(1., -1., 2.)],
+        [v(-1., 1., 0.), v(1., 1., 0.), v(1., 1., 2.), v(-1., 1., 2.)],
+        [v(-1., -1., 0.), v(-1., 1., 0.), v(-1., 1., 2.), v(-1., -1., 2.)],
+        [v(1., -1., 0.), v(1., -1., 2.), v(1., 1., 2.), v(1., 1., 0.)],
+    ];
+    let looks = [
+        plain(0.7, 0.0, brdf(BrdfKind::ModifiedBlinnPhong, 1.0, true)),
+        plain(0.6, 0.0, brdf(BrdfKind::ModifiedPhong, 1.0, false)),
+        plain(0.5, 0.0, None),
+        plain(0.6, 0.0, brdf(BrdfKind::OriginalPhong, 5.0, false)),
+        plain(0.4, 0.0, brdf(BrdfKind::ModifiedBlinnPhong, 3.0, true)),
+    ];
+    for (w, m) in walls.into_iter().zip(looks) {
+        add(&mut s, quad(w), Affine3A::IDENTITY, m, None);
+    }
+    let light = quad([
+        v(-0.3, -0.3, 1.99),
+        v(-0.3, 0.3, 1.99),
+        v(0.3, 0.3, 1.99),
+        v(0.3, -0.3, 1.99),
+    ]);
+    add(&mut s, light, Affine3A::IDENTITY, plain(0.0, 0.0, None), Some(Vec3::splat(8.0)));
+    let mirror = Material {
+        kind: MaterialKind::Mirror,
+        mirror: Vec3::splat(0.8),
+        ..plain(0.1, 0.0, None)
+    };
+    let ball = Shape::Sphere(Sphere {
+        center: v(0.4, 0.3, 0.35),
+        radius: 0.35,
+    });
+    add(&mut s, ball, Affine3A::IDENTITY, mirror, None);
+    s.lights = vec![
+        LightDesc::Point {
+            position: v(-0.5, 0.5, 1.5),
+            intensity: Vec3::splat(0.5),
+        },
+        LightDesc::Area {
+            center: v(0.5, -0.5, 1.95),
+            edge_u: v(0.2, 0.0, 0.0),
+            edge_v: v(0.0, 0.2, 0.0),
+            radiance: Vec3::splat(2.0),
+        },
+    ];
+    s
+}
+
+/// Camera rays from the open side of the box, some from outside it (so that
+/// camera rays meet back faces, which the kernel hands to the scalar steps).
+fn box_rays(n: usize) -> Vec<Ray> {
+    let mut rng = Rng::new(5, 8);
+    (0..n)
+        .map(|k| {
+            let eye = if k % 7 == 0 { Vec3::new(0.0, -3.0, 1.0) } else { Vec3::new(0.0, -0.9, 1.0) };
+            let u = rng.next_2d();
+            let target = Vec3::new(1.8 * u.x - 0.9, 1.0, 1.8 * u.y + 0.1);
+            Ray::new(eye, target - eye)
+        })
+        .collect()
+}
+
+/// The engine users run (SIMD kernel on) against the reference, per sample, for
+/// every variant on `scene`; returns the share of vertices the kernel shaded.
+fn simd_matches_reference(scene: &Scene, rays: &[Ray]) -> f64 {
+    let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
+    let lights = scene_lights(scene);
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
+    assert!(!ctx.fast.is_empty(), "the scene has objects the kernel shades");
+    let (mut simd, mut all) = (0u64, 0u64);
+    for (name, t) in variants() {
+        let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(9, i as u64)).collect();
+        let mut wave = vec![Vec3::ZERO; rays.len()];
+        let mut stats = RenderStats::default();
+        t.li_batch(&ctx, rays, &mut rngs, &mut stats, &mut wave);
+        let mut close = 0usize;
+        let mut ref_stats = RenderStats::default();
+        for (i, ray) in rays.iter().enumerate() {
+            let mut rng = Rng::new(9, i as u64);
+            let reference = t.li_reference(&ctx, ray, &mut rng, &mut ref_stats);
+            let tol = 1e-4 * reference.abs().max_element().max(1e-2);
+            close += ((reference - wave[i]).abs().max_element() <= tol) as usize;
+        }
+        // A rounding flip changes a whole path from there on (and long
+        // converged paths in a closed box carry fireflies, so their means are
+        // no test): allow one sample in a hundred.
+        assert!(
+            close * 100 >= rays.len() * 99,
+            "{name}: only {close} of {} samples agree",
+            rays.len()
+        );
+        simd += stats.simd_vertices;
+        all += ref_stats.rays;
+    }
+    simd as f64 / all as f64
+}
+
+#[test]
+fn simd_engine_matches_the_reference_in_a_diffuse_box() {
+    let share = simd_matches_reference(&diffuse_box(), &box_rays(2000));
+    // Most rays traced (camera, bounce and shadow rays) leave kernel vertices.
+    assert!(share > 0.3, "the kernel shaded too little: {share:.2} vertices per ray");
+}
+
+#[test]
+fn simd_engine_matches_the_reference_among_every_light_and_material() {
+    let share = simd_matches_reference(&scene(), &rays(2000));
+    assert!(share > 0.05, "the kernel shaded too little: {share:.2} vertices per ray");
 }

@@ -19,11 +19,7 @@ fn render(backend: Backend, threads: usize, seed: u64) -> Vec<[u32; 3]> {
     cam.height /= 4;
     let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let integrator = Whitted::new(Some(Camera::new(&cam).unwrap()));
     let opts = RenderOptions {
         threads: Some(threads),

@@ -98,11 +98,7 @@ fn shuffle<T>(v: &mut [T], rng: &mut Rng) {
 fn random_splits_give_the_bits_of_one_run() {
     let f = fixture();
     let lights = scene_lights(&f.scene);
-    let ctx = RenderContext {
-        scene: &f.scene,
-        accel: f.accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&f.scene, f.accel.as_ref(), &lights);
     let integrator = tracer(&f);
     let cam = Camera::new(&f.cam).unwrap();
     let job = SampleJob {
@@ -188,11 +184,7 @@ fn random_splits_give_the_bits_of_one_run() {
 fn merge_refuses_overlaps_gaps_and_other_renders() {
     let f = fixture();
     let lights = scene_lights(&f.scene);
-    let ctx = RenderContext {
-        scene: &f.scene,
-        accel: f.accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&f.scene, f.accel.as_ref(), &lights);
     let integrator = tracer(&f);
     let cam = Camera::new(&f.cam).unwrap();
     let job = SampleJob {

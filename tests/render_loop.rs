@@ -105,11 +105,7 @@ fn bits(p: &[Vec3]) -> Vec<[u32; 3]> {
 fn same_seed_same_image_whatever_the_thread_count() {
     let scene = empty_scene();
     let lights = LightSet::new(&[], &[]);
-    let ctx = RenderContext {
-        scene: &scene,
-        accel: &NoHits,
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&scene, &NoHits, &lights);
     let cam = camera(37, 21, 5); // tiles of 16 leave ragged edges
     let probe = Probe { nan_below: None };
     for filter in [Filter::Box, Filter::GAUSSIAN] {
@@ -126,11 +122,7 @@ fn same_seed_same_image_whatever_the_thread_count() {
 fn pixels_average_their_own_samples() {
     let scene = empty_scene();
     let lights = LightSet::new(&[], &[]);
-    let ctx = RenderContext {
-        scene: &scene,
-        accel: &NoHits,
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&scene, &NoHits, &lights);
     let cam = camera(8, 4, 64);
     let img = render_camera(
         &ctx,
@@ -171,11 +163,7 @@ fn pixels_average_their_own_samples() {
 fn nonfinite_samples_are_counted_and_dropped() {
     let scene = empty_scene();
     let lights = LightSet::new(&[], &[]);
-    let ctx = RenderContext {
-        scene: &scene,
-        accel: &NoHits,
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&scene, &NoHits, &lights);
     let cam = camera(4, 4, 4);
     let mut opts = options(1, 3, Filter::Box);
     opts.spp = Some(9);
@@ -213,11 +201,7 @@ fn nonfinite_samples_are_counted_and_dropped() {
 fn invalid_camera_is_an_error_not_a_panic() {
     let scene = empty_scene();
     let lights = LightSet::new(&[], &[]);
-    let ctx = RenderContext {
-        scene: &scene,
-        accel: &NoHits,
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&scene, &NoHits, &lights);
     let mut cam = camera(4, 4, 1);
     cam.gaze = Vec3::ZERO;
     assert!(

@@ -124,11 +124,7 @@ fn run(c: &Case, root: &Path) -> Result<(RgbImage, Option<RgbImage>), String> {
     )
     .map_err(|e| e.to_string())?;
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let integrator = Whitted::new(Some(Camera::new(&cam).map_err(|e| e.to_string())?));
     let opts = RenderOptions {
         spp: Some(c.spp.unwrap_or(cam.samples.min(16))),
@@ -297,11 +293,7 @@ fn one_sample_scenes_match_byte_for_byte() {
         )
         .unwrap();
         let lights = scene_lights(scene);
-        let ctx = RenderContext {
-            scene,
-            accel: accel.as_ref(),
-            lights: &lights,
-        };
+        let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
         let integrator = Whitted::new(Some(Camera::new(cam).unwrap()));
         let opts = RenderOptions {
             progress: false,

@@ -93,11 +93,7 @@ fn render(s: &Scene, integrator: &dyn Integrator, spp: u32) -> Vec3 {
 fn render_image(s: &Scene, integrator: &dyn Integrator, spp: u32) -> ember::render::RenderedImage {
     let accel = accel::build(Backend::Brute, &s.shapes, &s.instances()).unwrap();
     let lights = scene_lights(s);
-    let ctx = RenderContext {
-        scene: s,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(s, accel.as_ref(), &lights);
     let opts = RenderOptions {
         threads: Some(1),
         progress: false,
@@ -282,11 +278,7 @@ fn background_texture_fills_the_screen_top_left_first() {
     cam.near_plane = [-1.0, 1.0, -1.0, 1.0];
     let accel = accel::build(Backend::Brute, &s.shapes, &s.instances()).unwrap();
     let lights = scene_lights(&s);
-    let ctx = RenderContext {
-        scene: &s,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(&s, accel.as_ref(), &lights);
     let w = Whitted::new(Some(Camera::new(&cam).unwrap()));
     let opts = RenderOptions {
         progress: false,
@@ -346,11 +338,7 @@ fn batched_samples_equal_single_samples() {
     for backend in backends {
         let accel = accel::build(backend, &s.shapes, &s.instances()).unwrap();
         let lights = scene_lights(&s);
-        let ctx = RenderContext {
-            scene: &s,
-            accel: accel.as_ref(),
-            lights: &lights,
-        };
+        let ctx = RenderContext::new(&s, accel.as_ref(), &lights);
         let mut rng = Rng::new(1, 1);
         let rays: Vec<Ray> = (0..200)
             .map(|_| {

@@ -66,11 +66,7 @@ fn measure(scene: &str, reference: &str) -> Option<(f64, f64)> {
     )
     .expect("accelerator builds");
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let integrator = Whitted::new(Some(Camera::new(&cam).expect("camera")));
     let opts = RenderOptions {
         spp: Some(16),

@@ -12,6 +12,8 @@ pub struct RenderStats {
     /// Camera rays whose first visible hit is the back of a triangle (with
     /// back-face culling off): a hint that the scene expects culling.
     pub camera_back_faces: u64,
+    /// Path vertices the SIMD kernel shaded (the rest took the scalar steps).
+    pub simd_vertices: u64,
 }
 
 impl std::ops::AddAssign for RenderStats {
@@ -20,6 +22,7 @@ impl std::ops::AddAssign for RenderStats {
         self.rays += other.rays;
         self.nonfinite_samples += other.nonfinite_samples;
         self.camera_back_faces += other.camera_back_faces;
+        self.simd_vertices += other.simd_vertices;
     }
 }
 
@@ -84,6 +87,33 @@ pub struct RenderContext<'a> {
     pub scene: &'a Scene,
     pub accel: &'a dyn Accel,
     pub lights: &'a LightSet,
+    /// The objects the path tracer's SIMD kernel shades (empty: every hit
+    /// takes the scalar per-vertex steps, the specification).
+    pub fast: wave::FastScene,
+}
+
+impl<'a> RenderContext<'a> {
+    /// The context for rendering `scene` through `accel` under `lights`, with
+    /// the SIMD kernel's object table built from them.
+    pub fn new(scene: &'a Scene, accel: &'a dyn Accel, lights: &'a LightSet) -> Self {
+        RenderContext {
+            scene,
+            accel,
+            lights,
+            fast: wave::FastScene::new(scene, lights),
+        }
+    }
+
+    /// [`new`](Self::new) without the SIMD kernel: every hit is shaded by the
+    /// scalar steps (what the kernel is tested against).
+    pub fn scalar(scene: &'a Scene, accel: &'a dyn Accel, lights: &'a LightSet) -> Self {
+        RenderContext {
+            scene,
+            accel,
+            lights,
+            fast: wave::FastScene::default(),
+        }
+    }
 }
 
 /// Estimates the radiance arriving along a camera ray.

@@ -173,6 +173,11 @@ impl LightSet {
         self.lights.get(light).is_some_and(|l| l.can_be_hit())
     }
 
+    /// Light `light` (`None` out of range).
+    pub fn get(&self, light: usize) -> Option<&Light> {
+        self.lights.get(light)
+    }
+
     /// Probability that `sample_one` picks `light`.
     pub fn pmf(&self, light: usize) -> f32 {
         self.sampler.as_ref().map_or(0.0, |s| s.pmf(light))

@@ -8,6 +8,7 @@ pub mod chi2;
 pub mod distribution;
 pub mod fast;
 pub mod frame;
+pub mod lanes;
 pub mod rng;
 pub mod sobol;
 pub mod warp;

@@ -52,6 +52,49 @@ impl Rng {
     }
 }
 
+impl Rng {
+    /// The generator's `(state, increment)`, for [`RngLanes`].
+    pub fn to_parts(&self) -> (u64, u64) {
+        (self.state, self.inc)
+    }
+
+    /// The generator [`to_parts`](Self::to_parts) gave.
+    pub fn from_parts(state: u64, inc: u64) -> Self {
+        Rng { state, inc }
+    }
+}
+
+/// [`LANES`](crate::math::lanes::LANES) independent [`Rng`]s side by side:
+/// lane `i` draws exactly the sequence its own `Rng` would, and only the lanes
+/// a mask selects advance, so a lane's stream does not depend on its neighbours.
+#[derive(Clone, Copy, Debug)]
+pub struct RngLanes {
+    pub state: [u64; crate::math::lanes::LANES],
+    pub inc: [u64; crate::math::lanes::LANES],
+}
+
+impl RngLanes {
+    /// [`Rng::next_f32`] in the lanes `mask` selects (others return 0 and do not advance).
+    #[inline(always)]
+    pub fn next_f32(&mut self, mask: crate::math::lanes::Mask) -> crate::math::lanes::F32s {
+        use crate::math::lanes::{F32s, LANES};
+        let mut r = [0.0; LANES];
+        for i in 0..LANES {
+            let old = self.state[i];
+            let next = old.wrapping_mul(Rng::MULT).wrapping_add(self.inc[i]);
+            let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
+            let bits = xorshifted.rotate_right((old >> 59) as u32);
+            self.state[i] = if mask.0[i] { next } else { old };
+            r[i] = if mask.0[i] {
+                (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
+            } else {
+                0.0
+            };
+        }
+        F32s(r)
+    }
+}
+
 /// SplitMix64 finaliser: decorrelates consecutive integers.
 pub fn splitmix64(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -77,6 +120,28 @@ mod tests {
             differ |= x != c.next_f32();
         }
         assert!(differ);
+    }
+
+    #[test]
+    fn lanes_draw_each_streams_own_sequence() {
+        use crate::math::lanes::{LANES, Mask};
+        let mut scalar: Vec<Rng> = (0..LANES as u64).map(|i| Rng::new(9, i)).collect();
+        let mut lanes = RngLanes {
+            state: std::array::from_fn(|i| scalar[i].to_parts().0),
+            inc: std::array::from_fn(|i| scalar[i].to_parts().1),
+        };
+        for round in 0..50 {
+            let mask = Mask(std::array::from_fn(|i| (i + round) % 3 != 0));
+            let got = lanes.next_f32(mask);
+            for i in 0..LANES {
+                if mask.0[i] {
+                    assert_eq!(got.0[i], scalar[i].next_f32());
+                }
+            }
+        }
+        for i in 0..LANES {
+            assert_eq!(Rng::from_parts(lanes.state[i], lanes.inc[i]).next_u32(), scalar[i].next_u32());
+        }
     }
 
     #[test]

@@ -9,6 +9,9 @@
 //! the step has been shaded, which adds the same terms in the same order.
 
 mod shadow;
+mod simd;
+
+pub use simd::FastScene;
 
 use super::path::{PathState, PathTracer};
 use super::surface::surface_at;
@@ -79,6 +82,11 @@ impl Wave {
         let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
         let mut hits = [None; WAVE];
         let mut shadow = ShadowQueue::default();
+        let strategy = (!ctx.fast.is_empty())
+            .then(|| simd::kernel_strategy(tracer))
+            .flatten();
+        let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
+        let mut bailed: Vec<u8> = Vec::with_capacity(WAVE);
         let mut step = 0u32;
         while self.live_count > 0 {
             let live = &self.live[..self.live_count];
@@ -90,7 +98,37 @@ impl Wave {
             ctx.accel
                 .intersect_batch(&rays[..live.len()], &mut hits[..live.len()], coherent);
             shadow.clear();
+            // Hits the SIMD kernel shades go to it, the rest (and the lanes it
+            // hands back) to the scalar steps; each path is shaded once.
+            candidates.clear();
+            bailed.clear();
             for (k, &i) in live.iter().enumerate() {
+                let fast = strategy.is_some()
+                    && hits[k].is_some_and(|h| ctx.fast.object(h.object).is_some());
+                if fast {
+                    candidates.push((i, k as u8));
+                } else {
+                    let i = i as usize;
+                    let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
+                    vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
+                }
+            }
+            if let Some(strategy) = strategy {
+                simd::shade(
+                    tracer,
+                    ctx,
+                    strategy,
+                    &mut self.paths,
+                    rngs,
+                    &hits,
+                    &candidates,
+                    &mut shadow,
+                    &mut bailed,
+                );
+                stats.simd_vertices += (candidates.len() - bailed.len()) as u64;
+            }
+            for &i in &bailed {
+                let k = live.iter().position(|&j| j == i).unwrap_or(0);
                 let i = i as usize;
                 let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
                 vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);

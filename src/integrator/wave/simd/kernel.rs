@@ -1,0 +1,552 @@
+//! The SIMD vertex kernel: one turn of the path tracer's loop for [`LANES`]
+//! paths at once, over structure-of-arrays lanes, for hits on the objects
+//! [`FastScene`](super::tables::FastScene) admits.
+//!
+//! Each step below is the scalar step of the same name in `integrator::path`
+//! (`reach_surface`, `on_emitter_hit`, `sample_ld`, `roulette`,
+//! `continue_path`), written lane-wise with the same formulas in the same
+//! order and drawing from each path's own stream in the same order; those
+//! steps are the specification (`tests/path_simd.rs` holds the kernel to them).
+//! What differs is rounding: sine and cosine come from a polynomial, and
+//! `1/√x` is computed exactly rather than from the hardware estimate.
+//!
+//! Light sampling picks and samples one light per lane with the scalar
+//! `LightSet::sample_one` (any kind of light), between the vector stages.
+
+use super::tables::FastObject;
+use crate::bsdf::SamplingStrategy;
+use crate::geometry::Ray;
+use crate::integrator::path::{PathTracer, Roulette};
+use crate::light::LightSet;
+use crate::math::lanes::{F32s, LANES, Mask, V3s};
+use crate::math::rng::RngLanes;
+use crate::math::{INV_2PI, INV_PI, PI};
+
+/// The paths of one kernel call, lane by lane: their state before the vertex
+/// (filled by the caller) and after it (read back by the caller).
+#[derive(Clone, Copy, Debug)]
+pub struct VertexLanes {
+    /// Lanes holding a path (the rest are padding and ignored).
+    pub active: Mask,
+    // ---- the path's ray and its hit
+    pub origin: V3s,
+    pub dir: V3s,
+    pub time: F32s,
+    /// Barycentrics of the hit (Embree's u, v).
+    pub b1: F32s,
+    pub b2: F32s,
+    /// The hit triangle's corners.
+    pub p0: V3s,
+    pub p1: V3s,
+    pub p2: V3s,
+    // ---- the object's material and emission
+    pub f: V3s,
+    pub reflectance: V3s,
+    pub has_smooth: Mask,
+    pub emits: Mask,
+    pub radiance: V3s,
+    pub two_sided: Mask,
+    pub inv_area: F32s,
+    pub light_pmf: F32s,
+    // ---- the path
+    pub beta: V3s,
+    pub potential: V3s,
+    pub l: V3s,
+    pub depth: [u32; LANES],
+    pub has_prev_pdf: Mask,
+    pub prev_pdf: F32s,
+    pub prev_p: V3s,
+    pub rng: RngLanes,
+    // ---- results
+    /// Lanes the kernel did not shade (a camera ray meeting a back face):
+    /// the scalar steps take them, from the state above as it was.
+    pub bail: Mask,
+    /// Paths that go on (with `origin`/`dir` their next ray).
+    pub alive: Mask,
+    /// Lanes with a shadow ray, its ray and what it adds if unoccluded.
+    pub has_shadow: Mask,
+    pub shadow_origin: V3s,
+    pub shadow_dir: V3s,
+    pub shadow_t_max: F32s,
+    pub shadow_c: V3s,
+}
+
+impl VertexLanes {
+    /// All lanes empty; fill lanes with [`set_object`](Self::set_object) and the path fields.
+    pub fn empty(rng_template: (u64, u64)) -> Self {
+        let z = V3s::splat(0.0);
+        let zf = F32s::splat(0.0);
+        let no = Mask::splat(false);
+        VertexLanes {
+            active: no,
+            origin: z,
+            dir: V3s::splat(1.0),
+            time: zf,
+            b1: zf,
+            b2: zf,
+            p0: z,
+            p1: z,
+            p2: z,
+            f: z,
+            reflectance: z,
+            has_smooth: no,
+            emits: no,
+            radiance: z,
+            two_sided: no,
+            inv_area: zf,
+            light_pmf: zf,
+            beta: z,
+            potential: z,
+            l: z,
+            depth: [0; LANES],
+            has_prev_pdf: no,
+            prev_pdf: zf,
+            prev_p: z,
+            rng: RngLanes {
+                state: [rng_template.0; LANES],
+                inc: [rng_template.1; LANES],
+            },
+            bail: no,
+            alive: no,
+            has_shadow: no,
+            shadow_origin: z,
+            shadow_dir: z,
+            shadow_t_max: zf,
+            shadow_c: z,
+        }
+    }
+
+    /// Lane `i` hits object `o`.
+    pub fn set_object(&mut self, i: usize, o: &FastObject) {
+        self.f.set_lane(i, o.f);
+        self.reflectance.set_lane(i, o.reflectance);
+        self.has_smooth.0[i] = o.has_smooth;
+        if let Some(e) = &o.emitter {
+            self.emits.0[i] = true;
+            self.radiance.set_lane(i, e.radiance);
+            self.two_sided.0[i] = e.two_sided;
+            self.inv_area.0[i] = e.inv_area;
+            self.light_pmf.0[i] = e.pmf;
+        }
+    }
+}
+
+/// What the kernel needs besides the lanes.
+pub struct KernelParams<'a> {
+    pub tracer: &'a PathTracer,
+    pub lights: &'a LightSet,
+    /// The scene's `ShadowRayEpsilon`.
+    pub eps: f32,
+    /// The smooth part's sampling strategy (uniform or cosine).
+    pub strategy: SamplingStrategy,
+}
+
+/// The shading point of every lane.
+struct SurfaceLanes {
+    p: V3s,
+    /// Unit geometric normal, flipped to the side of `wo` (also the shading normal).
+    n: V3s,
+    wo: V3s,
+    front_face: Mask,
+}
+
+/// One vertex of every active lane (module docs).
+#[inline(always)]
+pub fn shade(v: &mut VertexLanes, params: &KernelParams<'_>) {
+    let tracer = params.tracer;
+    let s = surface(v);
+    // reach_surface: a camera ray meeting a back face goes to the scalar steps
+    // (culling or the back-face count); nothing else applies to these objects.
+    let first = Mask(std::array::from_fn(|i| v.depth[i] == 0));
+    v.bail = v.active & first & !s.front_face;
+    let live = v.active & !v.bail;
+    let emitted = on_emitter_hit(v, &s, tracer.nee);
+    let bounce = Mask(std::array::from_fn(|i| tracer.may_bounce(v.depth[i])));
+    sample_ld(v, &s, live & bounce, live & !bounce, params);
+    let (continues, scale) = roulette(v, live, bounce, emitted, tracer);
+    v.shadow_c = v.shadow_c.scale(scale);
+    continue_path(v, &s, continues, params);
+}
+
+/// The hit point and its normal (`mesh_local` and `interaction_with` for an
+/// untransformed, flat-shaded triangle).
+#[inline(always)]
+fn surface(v: &VertexLanes) -> SurfaceLanes {
+    let b0 = 1.0 - v.b1 - v.b2;
+    let p = v.p0.scale(b0) + v.p1.scale(v.b1) + v.p2.scale(v.b2);
+    let raw = (v.p1 - v.p0).cross(v.p2 - v.p0);
+    let valid = raw.length_squared().gt(F32s::splat(0.0)) & raw.is_finite();
+    let raw = valid.select3(raw, z_axis());
+    let n = normalize_or(raw, z_axis());
+    let len2 = v.dir.length_squared();
+    let unit = (len2 - 1.0).abs().lt(F32s::splat(1e-6));
+    let dir = unit.select3(v.dir, normalize_or(v.dir, V3s::splat(0.0)));
+    let degenerate = dir.x.eq(F32s::splat(0.0)) & dir.y.eq(F32s::splat(0.0)) & dir.z.eq(F32s::splat(0.0));
+    let wo = degenerate.select3(n, -dir);
+    let front_face = wo.dot(n).ge(F32s::splat(0.0));
+    let n = front_face.select3(n, -n);
+    SurfaceLanes {
+        p,
+        n,
+        wo,
+        front_face,
+    }
+}
+
+/// Adds the MIS-weighted emission of emitter hits to `l`; returns what it
+/// added (for the course roulette).
+#[inline(always)]
+fn on_emitter_hit(v: &mut VertexLanes, s: &SurfaceLanes, nee: bool) -> V3s {
+    let zero = F32s::splat(0.0);
+    let shows = v.emits & (v.two_sided | s.front_face);
+    let nonzero = !(v.radiance.x.eq(zero) & v.radiance.y.eq(zero) & v.radiance.z.eq(zero));
+    let counts = v.active & !v.bail & shows & nonzero;
+    let light_pdf = v.light_pmf * area_to_solid_angle(v.inv_area, v.prev_p, s.p, s.n);
+    let weighted = v.has_prev_pdf & Mask::splat(nee);
+    let w = weighted.select(power_heuristic(v.prev_pdf, light_pdf), F32s::splat(1.0));
+    let emitted = counts.select3(v.beta.mul(v.radiance).scale(w), V3s::splat(0.0));
+    v.l = v.l + emitted;
+    emitted
+}
+
+/// The light sample of lanes `bouncing` (which weigh it against BSDF sampling)
+/// and `last` (full weight: no BSDF sample follows), as the scalar `sample_ld`.
+#[inline(always)]
+fn sample_ld(
+    v: &mut VertexLanes,
+    s: &SurfaceLanes,
+    bouncing: Mask,
+    last: Mask,
+    params: &KernelParams<'_>,
+) {
+    let draws = (bouncing | last) & v.has_smooth & Mask::splat(params.tracer.nee);
+    v.has_shadow = Mask::splat(false);
+    if !draws.any() {
+        return;
+    }
+    let u_pick = v.rng.next_f32(draws);
+    let ux = v.rng.next_f32(draws);
+    let uy = v.rng.next_f32(draws);
+    // One light per lane, any kind, by the scalar sampler.
+    let mut wi = V3s::splat(0.0);
+    let mut li = V3s::splat(0.0);
+    let mut distance = F32s::splat(0.0);
+    let mut pdf = F32s::splat(0.0);
+    let mut pmf = F32s::splat(0.0);
+    let mut findable = Mask::splat(false);
+    let mut sampled = Mask::splat(false);
+    for i in 0..LANES {
+        if !draws.0[i] {
+            continue;
+        }
+        let u = glam::Vec2::new(ux.0[i], uy.0[i]);
+        if let Some((light, pm, ls)) = params.lights.sample_one(s.p.lane(i), u_pick.0[i], u) {
+            sampled.0[i] = true;
+            wi.set_lane(i, ls.wi);
+            li.set_lane(i, ls.li);
+            distance.0[i] = ls.distance;
+            pdf.0[i] = ls.pdf;
+            pmf.0[i] = pm;
+            findable.0[i] = !ls.delta && bouncing.0[i] && params.lights.can_be_hit(light);
+        }
+    }
+    let f = eval_cos(v, s, wi);
+    let zero = F32s::splat(0.0);
+    let f_zero = f.x.eq(zero) & f.y.eq(zero) & f.z.eq(zero);
+    let ok = sampled & !f_zero & pdf.gt(zero) & pmf.gt(zero);
+    // The shadow ray: to the sampled point, or along wi for lights at infinity.
+    let at_point = distance.is_finite();
+    let target = s.p + wi.scale(distance);
+    let (to_origin, to_dir, to_t_max) = spawn_to(s, target, params.eps);
+    let along_origin = offset_origin(s, wi, params.eps);
+    v.shadow_origin = at_point.select3(to_origin, along_origin);
+    v.shadow_dir = at_point.select3(to_dir, wi);
+    v.shadow_t_max = at_point.select(to_t_max, F32s::splat(f32::INFINITY));
+    let pl = pmf * pdf;
+    let w = findable.select(power_heuristic(pl, bsdf_pdf(s, wi, params.strategy)), F32s::splat(1.0));
+    v.shadow_c = v.beta.mul(f.mul(li).scale(w / pl));
+    v.has_shadow = ok;
+}
+
+/// Russian roulette and the stop rule: which lanes go on to a BSDF sample, and
+/// the factor on their light sample (the scalar `roulette`).
+#[inline(always)]
+fn roulette(
+    v: &mut VertexLanes,
+    live: Mask,
+    bounce: Mask,
+    emitted: V3s,
+    tracer: &PathTracer,
+) -> (Mask, F32s) {
+    let one = F32s::splat(1.0);
+    let zero = F32s::splat(0.0);
+    let mut continues = live & bounce;
+    if !tracer.rr {
+        return (continues, one);
+    }
+    let q = match tracer.roulette {
+        Roulette::Course => {
+            let p = v.potential;
+            ((p.x + p.y + p.z) / 3.0).min(one)
+        }
+        Roulette::Unbiased => {
+            let deep = Mask(std::array::from_fn(|i| v.depth[i] >= tracer.rr_depth));
+            let b = v.beta;
+            deep.select(b.x.max(b.y).max(b.z).min(one), one)
+        }
+    };
+    let plays = continues & q.lt(one);
+    let draws = plays & q.gt(zero);
+    let u = v.rng.next_f32(draws);
+    let killed = plays & !(draws & u.lt(q));
+    let survives = plays & !killed;
+    continues = continues & !killed;
+    let mut scale = one;
+    if tracer.roulette == Roulette::Course {
+        scale = survives.select(1.0 / q, one);
+        v.l = v.l + survives.select3(emitted.scale(scale - 1.0), V3s::splat(0.0));
+    }
+    // `β /= q` per component, as the scalar code divides.
+    let divided = V3s {
+        x: v.beta.x / q,
+        y: v.beta.y / q,
+        z: v.beta.z / q,
+    };
+    v.beta = survives.select3(divided, v.beta);
+    (continues, scale)
+}
+
+/// Samples the BSDF for the next ray of lanes `continues` and updates the
+/// throughput, the course potential and the MIS state (the scalar
+/// `continue_path`); sets [`VertexLanes::alive`].
+#[inline(always)]
+fn continue_path(v: &mut VertexLanes, s: &SurfaceLanes, continues: Mask, params: &KernelParams<'_>) {
+    let zero = F32s::splat(0.0);
+    let _uc = v.rng.next_f32(continues);
+    let ux = v.rng.next_f32(continues);
+    let uy = v.rng.next_f32(continues);
+    let cos_o = s.wo.dot(s.n);
+    let local = match params.strategy {
+        SamplingStrategy::Cosine => cosine_hemisphere(ux, uy),
+        _ => uniform_hemisphere(ux, uy),
+    };
+    let (fs, ft) = frame(s.n);
+    let wi = fs.scale(local.x) + ft.scale(local.y) + s.n.scale(local.z);
+    let pdf = strategy_pdf(local.z, params.strategy);
+    let value = smooth_eval_cos(v.f, cos_o, local.z);
+    let weight = V3s {
+        x: value.x / pdf,
+        y: value.y / pdf,
+        z: value.z / pdf,
+    };
+    let weight_zero = weight.x.eq(zero) & weight.y.eq(zero) & weight.z.eq(zero);
+    let ok = continues
+        & v.has_smooth
+        & cos_o.gt(zero)
+        & local.z.gt(zero)
+        & wi.dot(s.n).gt(zero)
+        & pdf.gt(zero)
+        & pdf.is_finite()
+        & weight.is_finite()
+        & !weight_zero;
+    v.beta = ok.select3(v.beta.mul(weight), v.beta);
+    if params.tracer.rr && params.tracer.roulette == Roulette::Course {
+        let r = v.reflectance.scale(wi.dot(s.n).max(zero));
+        v.potential = ok.select3(v.potential.mul(r), v.potential);
+    }
+    v.has_prev_pdf = ok | v.has_prev_pdf;
+    v.prev_pdf = ok.select(pdf, v.prev_pdf);
+    v.prev_p = ok.select3(s.p, v.prev_p);
+    v.origin = ok.select3(offset_origin(s, wi, params.eps), v.origin);
+    v.dir = ok.select3(wi, v.dir);
+    for i in 0..LANES {
+        if ok.0[i] {
+            v.depth[i] += 1;
+        }
+    }
+    v.alive = ok;
+}
+
+// ---------------------------------------------------------------------------
+// Lane-wise forms of the scalar helpers
+// ---------------------------------------------------------------------------
+
+#[inline(always)]
+fn z_axis() -> V3s {
+    V3s {
+        x: F32s::splat(0.0),
+        y: F32s::splat(0.0),
+        z: F32s::splat(1.0),
+    }
+}
+
+/// `v / |v|`, or `fallback` where `|v|²` is zero, tiny (below 1e-30) or not finite.
+#[inline(always)]
+fn normalize_or(v: V3s, fallback: V3s) -> V3s {
+    let len2 = v.length_squared();
+    let ok = len2.gt(F32s::splat(1e-30)) & len2.is_finite();
+    ok.select3(v.scale(1.0 / len2.sqrt()), fallback)
+}
+
+/// The surface point offset by `eps` along the normal, to the side `w` points to.
+#[inline(always)]
+fn offset_origin(s: &SurfaceLanes, w: V3s, eps: f32) -> V3s {
+    let out = w.dot(s.n).ge(F32s::splat(0.0));
+    let e = F32s::splat(eps);
+    out.select3(s.p + s.n.scale(e), s.p - s.n.scale(e))
+}
+
+/// `spawn_ray_to(target)`: origin, unit direction and `t_max` of a ray from
+/// the surface ending `eps` short of `target`.
+#[inline(always)]
+fn spawn_to(s: &SurfaceLanes, target: V3s, eps: f32) -> (V3s, V3s, F32s) {
+    let origin = offset_origin(s, target - s.p, eps);
+    let d = target - origin;
+    let len2 = d.length_squared();
+    let ok = len2.gt(F32s::splat(1e-30)) & len2.is_finite();
+    let r = 1.0 / len2.sqrt();
+    let fallback = {
+        let n = target - s.p;
+        let rcp = 1.0 / n.length_squared().sqrt();
+        let good = rcp.is_finite() & rcp.gt(F32s::splat(0.0));
+        good.select3(n.scale(rcp), V3s::splat(0.0))
+    };
+    let len = ok.select(len2 * r, len2.sqrt());
+    let dir = ok.select3(d.scale(r), fallback);
+    let t_max = (len * (1.0 - 1e-4) - eps).max(F32s::splat(0.0));
+    (origin, dir, t_max)
+}
+
+/// `pdf_area · d² / |cos θ_light|` seen from `p_ref` (0 when degenerate).
+#[inline(always)]
+fn area_to_solid_angle(pdf_area: F32s, p_ref: V3s, p_light: V3s, n_light: V3s) -> F32s {
+    let zero = F32s::splat(0.0);
+    let d = p_light - p_ref;
+    let d2 = d.length_squared();
+    let cos = (n_light.dot(d) / d2.sqrt()).abs();
+    let pdf = pdf_area * d2 / cos;
+    let ok = d2.gt(zero) & cos.gt(F32s::splat(1e-7)) & pdf.is_finite();
+    ok.select(pdf, zero)
+}
+
+/// Power heuristic (β = 2) of `a` against `b`, as `path::power_heuristic`.
+#[inline(always)]
+fn power_heuristic(a: F32s, b: F32s) -> F32s {
+    let (a2, b2) = (a * a, b * b);
+    let sum = a2 + b2;
+    let w = sum.gt(F32s::splat(0.0)).select(a2 / sum, F32s::splat(0.0));
+    let infinite = a2.eq(F32s::splat(f32::INFINITY));
+    infinite.select(F32s::splat(1.0), w)
+}
+
+/// The smooth part's `f·cos θi` in world directions (`Bsdf::eval_cos` for a
+/// flat diffuse surface: the shading normal is the geometric one).
+#[inline(always)]
+fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s) -> V3s {
+    let zero = F32s::splat(0.0);
+    let (co, ci) = (s.wo.dot(s.n), wi.dot(s.n));
+    let above = co.gt(zero) & ci.gt(zero) & v.has_smooth;
+    above.select3(smooth_eval_cos(v.f, co, ci), V3s::splat(0.0))
+}
+
+/// `SmoothBrdf::eval_cos` of a diffuse-only model with constant value `f`.
+#[inline(always)]
+fn smooth_eval_cos(f: V3s, co: F32s, ci: F32s) -> V3s {
+    let zero = F32s::splat(0.0);
+    let above = co.gt(zero) & ci.gt(zero);
+    let value = f.scale(ci);
+    let keep = above & value.is_finite();
+    keep.select3(value.max(V3s::splat(0.0)), V3s::splat(0.0))
+}
+
+/// `Bsdf::pdf` of the light direction `wi` (smooth part only, picked with
+/// probability 1).
+#[inline(always)]
+fn bsdf_pdf(s: &SurfaceLanes, wi: V3s, strategy: SamplingStrategy) -> F32s {
+    let zero = F32s::splat(0.0);
+    let (co, ci) = (s.wo.dot(s.n), wi.dot(s.n));
+    let above = co.gt(zero) & ci.gt(zero);
+    above.select(strategy_pdf(ci, strategy), zero)
+}
+
+/// The strategy's solid-angle density at a local direction of height `z`.
+#[inline(always)]
+fn strategy_pdf(z: F32s, strategy: SamplingStrategy) -> F32s {
+    let zero = F32s::splat(0.0);
+    let up = z.gt(zero);
+    match strategy {
+        SamplingStrategy::Cosine => up.select(z * INV_PI, zero),
+        _ => up.select(F32s::splat(INV_2PI), zero),
+    }
+}
+
+/// `Frame::from_normal`: the tangents `s`, `t` around unit `n`.
+#[inline(always)]
+fn frame(n: V3s) -> (V3s, V3s) {
+    let sign = n.z.signum_nonzero();
+    let a = -1.0 / (sign + n.z);
+    let b = n.x * n.y * a;
+    let s = V3s {
+        x: 1.0 + sign * n.x * n.x * a,
+        y: sign * b,
+        z: -sign * n.x,
+    };
+    let t = V3s {
+        x: b,
+        y: sign + n.y * n.y * a,
+        z: -n.y,
+    };
+    (s, t)
+}
+
+/// `warp::uniform_hemisphere`.
+#[inline(always)]
+fn uniform_hemisphere(ux: F32s, uy: F32s) -> V3s {
+    let z = ux;
+    let r = (1.0 - z * z).max(F32s::splat(0.0)).sqrt();
+    let (sin, cos) = (2.0 * PI * uy).sin_cos();
+    V3s {
+        x: r * cos,
+        y: r * sin,
+        z,
+    }
+}
+
+/// `warp::cosine_hemisphere` through the concentric disk.
+#[inline(always)]
+fn cosine_hemisphere(ux: F32s, uy: F32s) -> V3s {
+    let zero = F32s::splat(0.0);
+    let ox = 2.0 * ux - 1.0;
+    let oy = 2.0 * uy - 1.0;
+    let centre = ox.eq(zero) & oy.eq(zero);
+    let wide = ox.abs().gt(oy.abs());
+    let r = wide.select(ox, oy);
+    let theta = wide.select(PI / 4.0 * (oy / ox), PI / 2.0 - PI / 4.0 * (ox / oy));
+    let (sin, cos) = theta.sin_cos();
+    let dx = centre.select(zero, r * cos);
+    let dy = centre.select(zero, r * sin);
+    let z = (1.0 - (dx * dx + dy * dy)).max(zero).sqrt();
+    V3s { x: dx, y: dy, z }
+}
+
+/// Lane `i` of the next ray, as a scalar [`Ray`].
+pub fn next_ray(v: &VertexLanes, i: usize) -> Ray {
+    Ray {
+        origin: v.origin.lane(i),
+        dir: v.dir.lane(i),
+        t_min: 0.0,
+        t_max: f32::INFINITY,
+        time: v.time.0[i],
+    }
+}
+
+/// Lane `i`'s shadow ray, as a scalar [`Ray`].
+pub fn shadow_ray(v: &VertexLanes, i: usize) -> Ray {
+    Ray {
+        origin: v.shadow_origin.lane(i),
+        dir: v.shadow_dir.lane(i),
+        t_min: 0.0,
+        t_max: v.shadow_t_max.0[i],
+        time: v.time.0[i],
+    }
+}

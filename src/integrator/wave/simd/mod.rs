@@ -1,0 +1,153 @@
+//! The SIMD stage of the wave: the hits on objects the kernel admits
+//! ([`FastScene`]) are shaded [`LANES`] at a time over structure-of-arrays
+//! lanes ([`kernel`]); the rest, and the lanes the kernel hands back, take the
+//! scalar per-vertex steps.
+//!
+//! The kernel is compiled for AVX-512, AVX2 + FMA and the baseline, and the
+//! running CPU picks one (`multiversion`); FMA contraction is not enabled, so
+//! every variant rounds as the scalar code does, apart from the kernel's own
+//! documented differences.
+
+mod kernel;
+mod tables;
+
+pub use tables::FastScene;
+
+use super::shadow::ShadowQueue;
+use super::WAVE;
+use crate::accel::Hit;
+use crate::bsdf::SamplingStrategy;
+use crate::geometry::Shape;
+use crate::integrator::path::{PathState, PathTracer};
+use crate::integrator::RenderContext;
+use crate::math::lanes::LANES;
+use crate::math::Rng;
+use glam::Vec3;
+use kernel::{KernelParams, VertexLanes};
+
+/// The strategy the kernel samples smooth surfaces with under `tracer`, or
+/// `None` where it has no lane-wise form (forced BRDF sampling).
+pub(super) fn kernel_strategy(tracer: &PathTracer) -> Option<SamplingStrategy> {
+    match tracer.strategy(Vec3::ZERO) {
+        s @ (SamplingStrategy::Uniform | SamplingStrategy::Cosine) => Some(s),
+        SamplingStrategy::Brdf => None,
+    }
+}
+
+/// Shades the paths `candidates` (path index, index of its hit in `hits`), all
+/// hitting objects of `ctx.fast`, one vertex each: their light samples go to
+/// `shadow`; the paths the kernel does not shade are appended to `bailed`.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn shade(
+    tracer: &PathTracer,
+    ctx: &RenderContext<'_>,
+    strategy: SamplingStrategy,
+    paths: &mut [PathState; WAVE],
+    rngs: &mut [Rng],
+    hits: &[Option<Hit>],
+    candidates: &[(u8, u8)],
+    shadow: &mut ShadowQueue,
+    bailed: &mut Vec<u8>,
+) {
+    let params = KernelParams {
+        tracer,
+        lights: ctx.lights,
+        eps: ctx.scene.shadow_ray_epsilon,
+        strategy,
+    };
+    for chunk in candidates.chunks(LANES) {
+        let mut lanes = gather(ctx, paths, rngs, hits, chunk);
+        shade_lanes(&mut lanes, &params);
+        scatter(&lanes, paths, rngs, chunk, shadow, bailed);
+    }
+}
+
+/// The kernel, compiled per instruction set; the CPU picks at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx2+fma",
+))]
+fn shade_lanes(lanes: &mut VertexLanes, params: &KernelParams<'_>) {
+    kernel::shade(lanes, params);
+}
+
+/// The lanes of the paths `chunk` (at most [`LANES`]).
+fn gather(
+    ctx: &RenderContext<'_>,
+    paths: &[PathState; WAVE],
+    rngs: &[Rng],
+    hits: &[Option<Hit>],
+    chunk: &[(u8, u8)],
+) -> VertexLanes {
+    let mut v = VertexLanes::empty(rngs[chunk[0].0 as usize].to_parts());
+    for (lane, &(i, k)) in chunk.iter().enumerate() {
+        let (path, rng) = (&paths[i as usize], &rngs[i as usize]);
+        let Some(hit) = hits[k as usize] else {
+            continue;
+        };
+        let Some(object) = ctx.fast.object(hit.object) else {
+            continue;
+        };
+        let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(object.shape as usize) else {
+            continue;
+        };
+        // As `mesh_local`: the primitive clamped into range, missing corners at 0.
+        let prim = (hit.prim as usize).min(mesh.indices.len().saturating_sub(1));
+        let Some(idx) = mesh.indices.get(prim) else {
+            continue;
+        };
+        let corner = |c: usize| mesh.positions.get(idx[c] as usize).copied().unwrap_or(Vec3::ZERO);
+        v.active.0[lane] = true;
+        v.p0.set_lane(lane, corner(0));
+        v.p1.set_lane(lane, corner(1));
+        v.p2.set_lane(lane, corner(2));
+        v.b1.0[lane] = hit.u;
+        v.b2.0[lane] = hit.v;
+        v.set_object(lane, object);
+        v.origin.set_lane(lane, path.ray.origin);
+        v.dir.set_lane(lane, path.ray.dir);
+        v.time.0[lane] = path.ray.time;
+        v.beta.set_lane(lane, path.beta);
+        v.potential.set_lane(lane, path.potential);
+        v.l.set_lane(lane, path.l);
+        v.depth[lane] = path.depth;
+        v.has_prev_pdf.0[lane] = path.prev_pdf.is_some();
+        v.prev_pdf.0[lane] = path.prev_pdf.unwrap_or(0.0);
+        v.prev_p.set_lane(lane, path.prev_p);
+        (v.rng.state[lane], v.rng.inc[lane]) = rng.to_parts();
+    }
+    v
+}
+
+/// Writes the shaded lanes back to their paths and streams, queues their
+/// shadow rays, and lists the lanes the kernel handed back in `bailed`.
+fn scatter(
+    v: &VertexLanes,
+    paths: &mut [PathState; WAVE],
+    rngs: &mut [Rng],
+    chunk: &[(u8, u8)],
+    shadow: &mut ShadowQueue,
+    bailed: &mut Vec<u8>,
+) {
+    for (lane, &(i, _)) in chunk.iter().enumerate() {
+        if !v.active.0[lane] || v.bail.0[lane] {
+            bailed.push(i);
+            continue;
+        }
+        let path = &mut paths[i as usize];
+        path.beta = v.beta.lane(lane);
+        path.potential = v.potential.lane(lane);
+        path.l = v.l.lane(lane);
+        path.depth = v.depth[lane];
+        path.prev_pdf = v.has_prev_pdf.0[lane].then_some(v.prev_pdf.0[lane]);
+        path.prev_p = v.prev_p.lane(lane);
+        path.alive = v.alive.0[lane];
+        if path.alive {
+            path.ray = kernel::next_ray(v, lane);
+        }
+        rngs[i as usize] = Rng::from_parts(v.rng.state[lane], v.rng.inc[lane]);
+        if v.has_shadow.0[lane] {
+            shadow.push(i as usize, kernel::shadow_ray(v, lane), v.shadow_c.lane(lane));
+        }
+    }
+}
