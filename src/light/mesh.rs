@@ -83,11 +83,19 @@ impl MeshLight {
         (self.tris[i], self.normals[i])
     }
 
+    /// The triangle [`sample`](Self::sample) picks with `u` (∝ area), and `u`
+    /// remapped to [0, 1) for reuse in the point.
+    #[inline]
+    pub fn pick_triangle(&self, u: f32) -> (usize, f32) {
+        let (i, _pmf, ux) = self.table.sample_remapped(u);
+        (i, ux)
+    }
+
     /// Picks a triangle ∝ area with `u.x` (reused for the point), a uniform point in
     /// it: area pdf `1 / area` over the whole mesh, converted to solid angle at `p`.
     /// The returned normal is the triangle's winding normal.
     pub fn sample(&self, p: Vec3, u: Vec2) -> Option<ShapeSample> {
-        let (i, _pmf, ux) = self.table.sample_remapped(u.x);
+        let (i, ux) = self.pick_triangle(u.x);
         let b = warp::uniform_triangle(Vec2::new(ux, u.y));
         let [p0, p1, p2] = self.tris[i];
         let pl = (1.0 - b.x - b.y) * p0 + b.x * p1 + b.y * p2;

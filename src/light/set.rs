@@ -160,6 +160,11 @@ impl LightSet {
         self.lights.get(light)?.sample_li(p, u)
     }
 
+    /// The light [`sample_one`](Self::sample_one) picks with `u_pick`, and the pmf of that pick.
+    pub fn pick(&self, u_pick: f32) -> Option<(usize, f32)> {
+        Some(self.sampler.as_ref()?.sample(u_pick))
+    }
+
     /// Picks one light proportionally to power with `u_pick`, then samples it:
     /// `(light index, pmf of that pick, sample)`.
     pub fn sample_one(&self, p: Vec3, u_pick: f32, u: Vec2) -> Option<(usize, f32, LightSample)> {

@@ -163,7 +163,7 @@ impl F32s {
         Mask(r)
     }
 
-    /// Sine and cosine of every lane, for arguments in [−π, π] (larger
+    /// Sine and cosine of every lane, for arguments in [−2π, 2π] (larger
     /// magnitudes lose accuracy): reduction to [−π/4, π/4] by quarter turns,
     /// then Taylor polynomials to degree 11 (sine) and 12 (cosine), whose
     /// truncation error there is below 1e-10, far under one float ulp.
@@ -183,8 +183,8 @@ impl F32s {
 fn sin_cos_lane(x: f32) -> (f32, f32) {
     use std::f32::consts::FRAC_2_PI;
     // Quarter turns to take off: q = round(x · 2/π), then r = x − q·π/2 in two
-    // parts (Cody–Waite) so the subtraction stays exact for |q| ≤ 2.
-    let q = (x * FRAC_2_PI).round();
+    // parts (Cody–Waite) so the subtraction stays exact for |q| ≤ 4.
+    let q = (x * FRAC_2_PI).round_ties_even();
     const PI_2_HI: f32 = 1.570_312_5; // few mantissa bits: q·PI_2_HI is exact
     const PI_2_LO: f32 = 4.838_267_9e-4; // π/2 − PI_2_HI
     let r = (x - q * PI_2_HI) - q * PI_2_LO;
@@ -200,12 +200,14 @@ fn sin_cos_lane(x: f32) -> (f32, f32) {
             + r2 * (1.0 / 24.0
                 + r2 * (-1.0 / 720.0
                     + r2 * (1.0 / 40_320.0 + r2 * (-1.0 / 3_628_800.0 + r2 / 479_001_600.0)))));
-    // Quadrant k = q mod 4 rotates (sin, cos) by k quarter turns.
-    let k = (q as i32) & 3;
-    let swap = k & 1 == 1;
-    let (s, c) = if swap { (cos_r, sin_r) } else { (sin_r, cos_r) };
-    let s = if k == 2 || k == 3 { -s } else { s };
-    let c = if k == 1 || k == 2 { -c } else { c };
+    // Quadrant k = q mod 4 rotates (sin, cos) by k quarter turns. Float
+    // arithmetic and plain selects throughout, so that the loop vectorizes.
+    let k = q - 4.0 * (q * 0.25).floor();
+    let odd = k == 1.0 || k == 3.0;
+    let s0 = if odd { cos_r } else { sin_r };
+    let c0 = if odd { sin_r } else { cos_r };
+    let s = if k >= 2.0 { -s0 } else { s0 };
+    let c = if k == 1.0 || k == 2.0 { -c0 } else { c0 };
     (s, c)
 }
 
@@ -396,14 +398,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn sin_cos_matches_libm_over_minus_pi_to_pi() {
+    fn sin_cos_matches_libm_over_two_turns() {
         let mut worst = 0.0f32;
         let n = 200_000;
         for chunk in 0..n / LANES {
             let mut x = [0.0; LANES];
             for (i, v) in x.iter_mut().enumerate() {
                 let k = chunk * LANES + i;
-                *v = -std::f32::consts::PI + 2.0 * std::f32::consts::PI * k as f32 / n as f32;
+                *v = 2.0 * std::f32::consts::PI * (2.0 * k as f32 / n as f32 - 1.0);
             }
             let (s, c) = F32s(x).sin_cos();
             for i in 0..LANES {

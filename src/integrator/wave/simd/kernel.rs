@@ -17,7 +17,7 @@ use super::tables::FastObject;
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::integrator::path::{PathTracer, Roulette};
-use crate::light::LightSet;
+use crate::light::{Light, LightSet};
 use crate::math::lanes::{F32s, LANES, Mask, V3s};
 use crate::math::rng::RngLanes;
 use crate::math::{INV_2PI, INV_PI, PI};
@@ -227,29 +227,16 @@ fn sample_ld(
     let u_pick = v.rng.next_f32(draws);
     let ux = v.rng.next_f32(draws);
     let uy = v.rng.next_f32(draws);
-    // One light per lane, any kind, by the scalar sampler.
-    let mut wi = V3s::splat(0.0);
-    let mut li = V3s::splat(0.0);
-    let mut distance = F32s::splat(0.0);
-    let mut pdf = F32s::splat(0.0);
-    let mut pmf = F32s::splat(0.0);
-    let mut findable = Mask::splat(false);
-    let mut sampled = Mask::splat(false);
-    for i in 0..LANES {
-        if !draws.0[i] {
-            continue;
-        }
-        let u = glam::Vec2::new(ux.0[i], uy.0[i]);
-        if let Some((light, pm, ls)) = params.lights.sample_one(s.p.lane(i), u_pick.0[i], u) {
-            sampled.0[i] = true;
-            wi.set_lane(i, ls.wi);
-            li.set_lane(i, ls.li);
-            distance.0[i] = ls.distance;
-            pdf.0[i] = ls.pdf;
-            pmf.0[i] = pm;
-            findable.0[i] = !ls.delta && bouncing.0[i] && params.lights.can_be_hit(light);
-        }
-    }
+    let ls = sample_lights(s, draws, bouncing, u_pick, ux, uy, params.lights);
+    let LightLanes {
+        wi,
+        li,
+        distance,
+        pdf,
+        pmf,
+        findable,
+        sampled,
+    } = ls;
     let f = eval_cos(v, s, wi);
     let zero = F32s::splat(0.0);
     let f_zero = f.x.eq(zero) & f.y.eq(zero) & f.z.eq(zero);
@@ -266,6 +253,105 @@ fn sample_ld(
     let w = findable.select(power_heuristic(pl, bsdf_pdf(s, wi, params.strategy)), F32s::splat(1.0));
     v.shadow_c = v.beta.mul(f.mul(li).scale(w / pl));
     v.has_shadow = ok;
+}
+
+/// One light sample per lane of `draws`.
+struct LightLanes {
+    wi: V3s,
+    li: V3s,
+    distance: F32s,
+    pdf: F32s,
+    pmf: F32s,
+    /// BSDF sampling could have found the sample (MIS applies).
+    findable: Mask,
+    /// Lanes with a sample.
+    sampled: Mask,
+}
+
+/// Picks one light per lane ∝ power (`LightSet::pick`) and samples it:
+/// mesh lights lane-wise (`MeshLight::sample`: a triangle ∝ area, a uniform
+/// point in it), every other kind with its scalar `sample_li`.
+#[inline(always)]
+fn sample_lights(
+    s: &SurfaceLanes,
+    draws: Mask,
+    bouncing: Mask,
+    u_pick: F32s,
+    ux: F32s,
+    uy: F32s,
+    lights: &LightSet,
+) -> LightLanes {
+    let mut out = LightLanes {
+        wi: V3s::splat(0.0),
+        li: V3s::splat(0.0),
+        distance: F32s::splat(0.0),
+        pdf: F32s::splat(0.0),
+        pmf: F32s::splat(0.0),
+        findable: Mask::splat(false),
+        sampled: Mask::splat(false),
+    };
+    // The mesh-light lanes' triangles, gathered for the lane-wise part.
+    let mut mesh = Mask::splat(false);
+    let (mut q0, mut q1, mut q2, mut qn) = (V3s::splat(0.0), V3s::splat(0.0), V3s::splat(0.0), V3s::splat(0.0));
+    let mut ur = F32s::splat(0.0);
+    let mut inv_area = F32s::splat(0.0);
+    let mut two_sided = Mask::splat(false);
+    for i in 0..LANES {
+        if !draws.0[i] {
+            continue;
+        }
+        let Some((light, pmf)) = lights.pick(u_pick.0[i]) else {
+            continue;
+        };
+        out.pmf.0[i] = pmf;
+        out.findable.0[i] = bouncing.0[i] && lights.can_be_hit(light);
+        if let Some(Light::Mesh { light: m, .. }) = lights.get(light) {
+            let (tri, u) = m.pick_triangle(ux.0[i]);
+            let ([a, b, c], n) = m.triangle(tri);
+            mesh.0[i] = true;
+            q0.set_lane(i, a);
+            q1.set_lane(i, b);
+            q2.set_lane(i, c);
+            qn.set_lane(i, n);
+            ur.0[i] = u;
+            inv_area.0[i] = 1.0 / m.area;
+            two_sided.0[i] = m.two_sided;
+            out.li.set_lane(i, m.radiance);
+        } else if let Some(ls) = lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i])) {
+            out.sampled.0[i] = true;
+            out.wi.set_lane(i, ls.wi);
+            out.li.set_lane(i, ls.li);
+            out.distance.0[i] = ls.distance;
+            out.pdf.0[i] = ls.pdf;
+            out.findable.0[i] &= !ls.delta;
+        }
+    }
+    if mesh.any() {
+        // `warp::uniform_triangle`, then `ShapeSample::from_area`.
+        let su = ur.sqrt();
+        let (b1, b2) = (1.0 - su, uy * su);
+        let target = q0.scale(1.0 - b1 - b2) + q1.scale(b1) + q2.scale(b2);
+        let d = target - s.p;
+        let d2 = d.length_squared();
+        let inv_distance = 1.0 / d2.sqrt();
+        let wi = d.scale(inv_distance);
+        let cos = qn.dot(wi).abs();
+        let pdf = inv_area * d2 / cos;
+        let zero = F32s::splat(0.0);
+        let facing = two_sided | qn.dot(wi).lt(zero);
+        let ok = mesh
+            & d2.gt(F32s::splat(1e-30))
+            & d2.is_finite()
+            & cos.gt(F32s::splat(1e-7))
+            & pdf.gt(zero)
+            & pdf.is_finite()
+            & facing;
+        out.wi = mesh.select3(wi, out.wi);
+        out.distance = mesh.select(d2 * inv_distance, out.distance);
+        out.pdf = mesh.select(pdf, out.pdf);
+        out.sampled = out.sampled | ok;
+    }
+    out
 }
 
 /// Russian roulette and the stop rule: which lanes go on to a BSDF sample, and
