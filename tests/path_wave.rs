@@ -291,10 +291,25 @@ fn diffuse_box() -> Scene {
     let mut s = empty_scene("box.xml", 6);
     let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
     let walls = [
-        [v(-1., -1., 0.), v(1., -1., 0.), v(1., 1., 0.), v(-1., 1., 0.)],
-        [v(-1., -1., 2.), v(-1., 1., 2.), v(1., 1., 2.), v(1., -1., 2.)],
+        [
+            v(-1., -1., 0.),
+            v(1., -1., 0.),
+            v(1., 1., 0.),
+            v(-1., 1., 0.),
+        ],
+        [
+            v(-1., -1., 2.),
+            v(-1., 1., 2.),
+            v(1., 1., 2.),
+            v(1., -1., 2.),
+        ],
         [v(-1., 1., 0.), v(1., 1., 0.), v(1., 1., 2.), v(-1., 1., 2.)],
-        [v(-1., -1., 0.), v(-1., 1., 0.), v(-1., 1., 2.), v(-1., -1., 2.)],
+        [
+            v(-1., -1., 0.),
+            v(-1., 1., 0.),
+            v(-1., 1., 2.),
+            v(-1., -1., 2.),
+        ],
         [v(1., -1., 0.), v(1., -1., 2.), v(1., 1., 2.), v(1., 1., 0.)],
     ];
     let looks = [
@@ -313,7 +328,13 @@ fn diffuse_box() -> Scene {
         v(0.3, 0.3, 1.99),
         v(0.3, -0.3, 1.99),
     ]);
-    add(&mut s, light, Affine3A::IDENTITY, plain(0.0, 0.0, None), Some(Vec3::splat(8.0)));
+    add(
+        &mut s,
+        light,
+        Affine3A::IDENTITY,
+        plain(0.0, 0.0, None),
+        Some(Vec3::splat(8.0)),
+    );
     let mirror = Material {
         kind: MaterialKind::Mirror,
         mirror: Vec3::splat(0.8),
@@ -345,7 +366,11 @@ fn box_rays(n: usize) -> Vec<Ray> {
     let mut rng = Rng::new(5, 8);
     (0..n)
         .map(|k| {
-            let eye = if k % 7 == 0 { Vec3::new(0.0, -3.0, 1.0) } else { Vec3::new(0.0, -0.9, 1.0) };
+            let eye = if k % 7 == 0 {
+                Vec3::new(0.0, -3.0, 1.0)
+            } else {
+                Vec3::new(0.0, -0.9, 1.0)
+            };
             let u = rng.next_2d();
             let target = Vec3::new(1.8 * u.x - 0.9, 1.0, 1.8 * u.y + 0.1);
             Ray::new(eye, target - eye)
@@ -359,7 +384,10 @@ fn simd_matches_reference(scene: &Scene, rays: &[Ray]) -> f64 {
     let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
     let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
-    assert!(!ctx.fast.is_empty(), "the scene has objects the kernel shades");
+    assert!(
+        !ctx.fast.is_empty(),
+        "the scene has objects the kernel shades"
+    );
     let (mut simd, mut all) = (0u64, 0u64);
     for (name, t) in variants() {
         let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(9, i as u64)).collect();
@@ -392,11 +420,17 @@ fn simd_matches_reference(scene: &Scene, rays: &[Ray]) -> f64 {
 fn simd_engine_matches_the_reference_in_a_diffuse_box() {
     let share = simd_matches_reference(&diffuse_box(), &box_rays(2000));
     // Most rays traced (camera, bounce and shadow rays) leave kernel vertices.
-    assert!(share > 0.3, "the kernel shaded too little: {share:.2} vertices per ray");
+    assert!(
+        share > 0.3,
+        "the kernel shaded too little: {share:.2} vertices per ray"
+    );
 }
 
 #[test]
 fn simd_engine_matches_the_reference_among_every_light_and_material() {
     let share = simd_matches_reference(&scene(), &rays(2000));
-    assert!(share > 0.05, "the kernel shaded too little: {share:.2} vertices per ray");
+    assert!(
+        share > 0.05,
+        "the kernel shaded too little: {share:.2} vertices per ray"
+    );
 }

@@ -12,6 +12,9 @@
 //! Conditionals are masks ([`Mask`]) and selects, never branches: every lane
 //! computes both sides and keeps one.
 
+// Indexed loops over the lanes are the form the vectorizer reads best.
+#![allow(clippy::needless_range_loop)]
+
 use std::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// Lanes per vector: one AVX-512 register of `f32`, two AVX2 registers.
@@ -186,7 +189,7 @@ fn sin_cos_lane(x: f32) -> (f32, f32) {
     // parts (Cody–Waite) so the subtraction stays exact for |q| ≤ 4.
     let q = (x * FRAC_2_PI).round_ties_even();
     const PI_2_HI: f32 = 1.570_312_5; // few mantissa bits: q·PI_2_HI is exact
-    const PI_2_LO: f32 = 4.838_267_9e-4; // π/2 − PI_2_HI
+    const PI_2_LO: f32 = 4.838_268e-4; // π/2 − PI_2_HI
     let r = (x - q * PI_2_HI) - q * PI_2_LO;
     let r2 = r * r;
     // Taylor series of sin and cos around 0 (coefficients ±1/n!), Horner form.
@@ -333,7 +336,7 @@ impl V3s {
 
     /// Component-wise product.
     #[inline(always)]
-    pub fn mul(self, b: V3s) -> V3s {
+    pub fn mul_elem(self, b: V3s) -> V3s {
         V3s {
             x: self.x * b.x,
             y: self.y * b.y,
@@ -427,7 +430,11 @@ mod tests {
             let (x, y) = (a.0[i], b.0[i]);
             assert_eq!(s.0[i], if x > 0.0 { x * y } else { x / y });
         }
-        let v = V3s { x: a, y: b, z: a - b };
+        let v = V3s {
+            x: a,
+            y: b,
+            z: a - b,
+        };
         let w = v.cross(V3s::splat(1.0));
         for i in 0..LANES {
             assert_eq!(w.lane(i), v.lane(i).cross(glam::Vec3::ONE));

@@ -76,6 +76,7 @@ pub struct RngLanes {
 impl RngLanes {
     /// [`Rng::next_f32`] in the lanes `mask` selects (others return 0 and do not advance).
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // the indexed form vectorizes
     pub fn next_f32(&mut self, mask: crate::math::lanes::Mask) -> crate::math::lanes::F32s {
         use crate::math::lanes::{F32s, LANES};
         let mut r = [0.0; LANES];
@@ -123,6 +124,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::needless_range_loop)]
     fn lanes_draw_each_streams_own_sequence() {
         use crate::math::lanes::{LANES, Mask};
         let mut scalar: Vec<Rng> = (0..LANES as u64).map(|i| Rng::new(9, i)).collect();
@@ -140,7 +142,10 @@ mod tests {
             }
         }
         for i in 0..LANES {
-            assert_eq!(Rng::from_parts(lanes.state[i], lanes.inc[i]).next_u32(), scalar[i].next_u32());
+            assert_eq!(
+                Rng::from_parts(lanes.state[i], lanes.inc[i]).next_u32(),
+                scalar[i].next_u32()
+            );
         }
     }
 

@@ -181,7 +181,8 @@ fn surface(v: &VertexLanes) -> SurfaceLanes {
     let len2 = v.dir.length_squared();
     let unit = (len2 - 1.0).abs().lt(F32s::splat(1e-6));
     let dir = unit.select3(v.dir, normalize_or(v.dir, V3s::splat(0.0)));
-    let degenerate = dir.x.eq(F32s::splat(0.0)) & dir.y.eq(F32s::splat(0.0)) & dir.z.eq(F32s::splat(0.0));
+    let degenerate =
+        dir.x.eq(F32s::splat(0.0)) & dir.y.eq(F32s::splat(0.0)) & dir.z.eq(F32s::splat(0.0));
     let wo = degenerate.select3(n, -dir);
     let front_face = wo.dot(n).ge(F32s::splat(0.0));
     let n = front_face.select3(n, -n);
@@ -204,7 +205,7 @@ fn on_emitter_hit(v: &mut VertexLanes, s: &SurfaceLanes, nee: bool) -> V3s {
     let light_pdf = v.light_pmf * area_to_solid_angle(v.inv_area, v.prev_p, s.p, s.n);
     let weighted = v.has_prev_pdf & Mask::splat(nee);
     let w = weighted.select(power_heuristic(v.prev_pdf, light_pdf), F32s::splat(1.0));
-    let emitted = counts.select3(v.beta.mul(v.radiance).scale(w), V3s::splat(0.0));
+    let emitted = counts.select3(v.beta.mul_elem(v.radiance).scale(w), V3s::splat(0.0));
     v.l = v.l + emitted;
     emitted
 }
@@ -250,8 +251,11 @@ fn sample_ld(
     v.shadow_dir = at_point.select3(to_dir, wi);
     v.shadow_t_max = at_point.select(to_t_max, F32s::splat(f32::INFINITY));
     let pl = pmf * pdf;
-    let w = findable.select(power_heuristic(pl, bsdf_pdf(s, wi, params.strategy)), F32s::splat(1.0));
-    v.shadow_c = v.beta.mul(f.mul(li).scale(w / pl));
+    let w = findable.select(
+        power_heuristic(pl, bsdf_pdf(s, wi, params.strategy)),
+        F32s::splat(1.0),
+    );
+    v.shadow_c = v.beta.mul_elem(f.mul_elem(li).scale(w / pl));
     v.has_shadow = ok;
 }
 
@@ -292,7 +296,12 @@ fn sample_lights(
     };
     // The mesh-light lanes' triangles, gathered for the lane-wise part.
     let mut mesh = Mask::splat(false);
-    let (mut q0, mut q1, mut q2, mut qn) = (V3s::splat(0.0), V3s::splat(0.0), V3s::splat(0.0), V3s::splat(0.0));
+    let (mut q0, mut q1, mut q2, mut qn) = (
+        V3s::splat(0.0),
+        V3s::splat(0.0),
+        V3s::splat(0.0),
+        V3s::splat(0.0),
+    );
     let mut ur = F32s::splat(0.0);
     let mut inv_area = F32s::splat(0.0);
     let mut two_sided = Mask::splat(false);
@@ -317,7 +326,9 @@ fn sample_lights(
             inv_area.0[i] = 1.0 / m.area;
             two_sided.0[i] = m.two_sided;
             out.li.set_lane(i, m.radiance);
-        } else if let Some(ls) = lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i])) {
+        } else if let Some(ls) =
+            lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i]))
+        {
             out.sampled.0[i] = true;
             out.wi.set_lane(i, ls.wi);
             out.li.set_lane(i, ls.li);
@@ -406,7 +417,12 @@ fn roulette(
 /// throughput, the course potential and the MIS state (the scalar
 /// `continue_path`); sets [`VertexLanes::alive`].
 #[inline(always)]
-fn continue_path(v: &mut VertexLanes, s: &SurfaceLanes, continues: Mask, params: &KernelParams<'_>) {
+fn continue_path(
+    v: &mut VertexLanes,
+    s: &SurfaceLanes,
+    continues: Mask,
+    params: &KernelParams<'_>,
+) {
     let zero = F32s::splat(0.0);
     let _uc = v.rng.next_f32(continues);
     let ux = v.rng.next_f32(continues);
@@ -435,10 +451,10 @@ fn continue_path(v: &mut VertexLanes, s: &SurfaceLanes, continues: Mask, params:
         & pdf.is_finite()
         & weight.is_finite()
         & !weight_zero;
-    v.beta = ok.select3(v.beta.mul(weight), v.beta);
+    v.beta = ok.select3(v.beta.mul_elem(weight), v.beta);
     if params.tracer.rr && params.tracer.roulette == Roulette::Course {
         let r = v.reflectance.scale(wi.dot(s.n).max(zero));
-        v.potential = ok.select3(v.potential.mul(r), v.potential);
+        v.potential = ok.select3(v.potential.mul_elem(r), v.potential);
     }
     v.has_prev_pdf = ok | v.has_prev_pdf;
     v.prev_pdf = ok.select(pdf, v.prev_pdf);

@@ -13,15 +13,15 @@ mod tables;
 
 pub use tables::FastScene;
 
-use super::shadow::ShadowQueue;
 use super::WAVE;
+use super::shadow::ShadowQueue;
 use crate::accel::Hit;
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Shape;
-use crate::integrator::path::{PathState, PathTracer};
 use crate::integrator::RenderContext;
-use crate::math::lanes::LANES;
+use crate::integrator::path::{PathState, PathTracer};
 use crate::math::Rng;
+use crate::math::lanes::LANES;
 use glam::Vec3;
 use kernel::{KernelParams, VertexLanes};
 
@@ -96,7 +96,12 @@ fn gather(
         let Some(idx) = mesh.indices.get(prim) else {
             continue;
         };
-        let corner = |c: usize| mesh.positions.get(idx[c] as usize).copied().unwrap_or(Vec3::ZERO);
+        let corner = |c: usize| {
+            mesh.positions
+                .get(idx[c] as usize)
+                .copied()
+                .unwrap_or(Vec3::ZERO)
+        };
         v.active.0[lane] = true;
         v.p0.set_lane(lane, corner(0));
         v.p1.set_lane(lane, corner(1));
@@ -147,7 +152,11 @@ fn scatter(
         }
         rngs[i as usize] = Rng::from_parts(v.rng.state[lane], v.rng.inc[lane]);
         if v.has_shadow.0[lane] {
-            shadow.push(i as usize, kernel::shadow_ray(v, lane), v.shadow_c.lane(lane));
+            shadow.push(
+                i as usize,
+                kernel::shadow_ray(v, lane),
+                v.shadow_c.lane(lane),
+            );
         }
     }
 }

@@ -86,7 +86,10 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
     if material.kind != MaterialKind::Plain || material.specular != Vec3::ZERO {
         return None;
     }
-    if material.brdf.is_some_and(|b| b.kind == BrdfKind::TorranceSparrow) {
+    if material
+        .brdf
+        .is_some_and(|b| b.kind == BrdfKind::TorranceSparrow)
+    {
         return None;
     }
     let smooth = crate::bsdf::SmoothBrdf::for_material(
