@@ -284,7 +284,7 @@ fn wave_matches_the_reference_on_embree() {
     wave_equals_reference(&scene(), Backend::Embree);
 }
 
-/// A closed diffuse box (every wall a fast object) lit by a one-sided mesh
+/// A closed box (every wall a kernel object, diffuse or glossy) lit by a one-sided mesh
 /// light in the ceiling, a point light and an area light, with one mirror
 /// sphere that takes the scalar steps.
 fn diffuse_box() -> Scene {
@@ -312,12 +312,14 @@ fn diffuse_box() -> Scene {
         ],
         [v(1., -1., 0.), v(1., -1., 2.), v(1., 1., 2.), v(1., 1., 0.)],
     ];
+    // Diffuse walls and glossy ones (every BRDF), which the kernel evaluates
+    // by their scalar models.
     let looks = [
         plain(0.7, 0.0, brdf(BrdfKind::ModifiedBlinnPhong, 1.0, true)),
-        plain(0.6, 0.0, brdf(BrdfKind::ModifiedPhong, 1.0, false)),
+        plain(0.3, 0.4, brdf(BrdfKind::ModifiedPhong, 40.0, true)),
         plain(0.5, 0.0, None),
-        plain(0.6, 0.0, brdf(BrdfKind::OriginalPhong, 5.0, false)),
-        plain(0.4, 0.0, brdf(BrdfKind::ModifiedBlinnPhong, 3.0, true)),
+        plain(0.3, 0.5, brdf(BrdfKind::TorranceSparrow, 60.0, false)),
+        plain(0.4, 0.3, brdf(BrdfKind::OriginalBlinnPhong, 20.0, false)),
     ];
     for (w, m) in walls.into_iter().zip(looks) {
         add(&mut s, quad(w), Affine3A::IDENTITY, m, None);

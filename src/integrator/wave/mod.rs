@@ -82,9 +82,7 @@ impl Wave {
         let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
         let mut hits = [None; WAVE];
         let mut shadow = ShadowQueue::default();
-        let strategy = (!ctx.fast.is_empty())
-            .then(|| simd::kernel_strategy(tracer))
-            .flatten();
+        let simd_on = !ctx.fast.is_empty();
         let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut bailed: Vec<u8> = Vec::with_capacity(WAVE);
         let mut step = 0u32;
@@ -103,8 +101,7 @@ impl Wave {
             candidates.clear();
             bailed.clear();
             for (k, &i) in live.iter().enumerate() {
-                let fast = strategy.is_some()
-                    && hits[k].is_some_and(|h| ctx.fast.object(h.object).is_some());
+                let fast = simd_on && hits[k].is_some_and(|h| ctx.fast.object(h.object).is_some());
                 if fast {
                     candidates.push((i, k as u8));
                 } else {
@@ -113,11 +110,10 @@ impl Wave {
                     vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
                 }
             }
-            if let Some(strategy) = strategy {
+            if !candidates.is_empty() {
                 simd::shade(
                     tracer,
                     ctx,
-                    strategy,
                     &mut self.paths,
                     rngs,
                     &hits,

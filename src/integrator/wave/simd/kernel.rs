@@ -13,7 +13,7 @@
 //! Light sampling picks and samples one light per lane with the scalar
 //! `LightSet::sample_one` (any kind of light), between the vector stages.
 
-use super::tables::FastObject;
+use super::tables::{FastObject, FastScene};
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::integrator::path::{PathTracer, Roulette};
@@ -40,6 +40,14 @@ pub struct VertexLanes {
     pub p1: V3s,
     pub p2: V3s,
     // ---- the object's material and emission
+    /// Scene object of the hit (glossy lanes look their model up by it).
+    pub object: [u32; LANES],
+    /// Lanes whose smooth part has a glossy lobe (evaluated by the scalar model).
+    pub glossy: Mask,
+    /// Lanes sampling the smooth part cosine-weighted, or by the BRDF (the
+    /// scalar mixture); the others sample uniformly.
+    pub cosine: Mask,
+    pub brdf: Mask,
     pub f: V3s,
     pub reflectance: V3s,
     pub has_smooth: Mask,
@@ -87,6 +95,10 @@ impl VertexLanes {
             p0: z,
             p1: z,
             p2: z,
+            object: [0; LANES],
+            glossy: no,
+            cosine: no,
+            brdf: no,
             f: z,
             reflectance: z,
             has_smooth: no,
@@ -116,8 +128,18 @@ impl VertexLanes {
         }
     }
 
-    /// Lane `i` hits object `o`.
-    pub fn set_object(&mut self, i: usize, o: &FastObject) {
+    /// Lane `i` hits object `object`, `o`, whose smooth part is sampled with `strategy`.
+    pub fn set_object(
+        &mut self,
+        i: usize,
+        object: u32,
+        o: &FastObject,
+        strategy: SamplingStrategy,
+    ) {
+        self.object[i] = object;
+        self.glossy.0[i] = !o.diffuse_only;
+        self.cosine.0[i] = strategy == SamplingStrategy::Cosine;
+        self.brdf.0[i] = strategy == SamplingStrategy::Brdf;
         self.f.set_lane(i, o.f);
         self.reflectance.set_lane(i, o.reflectance);
         self.has_smooth.0[i] = o.has_smooth;
@@ -137,8 +159,8 @@ pub struct KernelParams<'a> {
     pub lights: &'a LightSet,
     /// The scene's `ShadowRayEpsilon`.
     pub eps: f32,
-    /// The smooth part's sampling strategy (uniform or cosine).
-    pub strategy: SamplingStrategy,
+    /// The objects of the lanes (their glossy models).
+    pub fast: &'a FastScene,
 }
 
 /// The shading point of every lane.
@@ -147,6 +169,9 @@ struct SurfaceLanes {
     /// Unit geometric normal, flipped to the side of `wo` (also the shading normal).
     n: V3s,
     wo: V3s,
+    /// The shading frame's tangents (`Frame::from_normal(n)`).
+    fs: V3s,
+    ft: V3s,
     front_face: Mask,
 }
 
@@ -186,10 +211,13 @@ fn surface(v: &VertexLanes) -> SurfaceLanes {
     let wo = degenerate.select3(n, -dir);
     let front_face = wo.dot(n).ge(F32s::splat(0.0));
     let n = front_face.select3(n, -n);
+    let (fs, ft) = frame(n);
     SurfaceLanes {
         p,
         n,
         wo,
+        fs,
+        ft,
         front_face,
     }
 }
@@ -238,7 +266,7 @@ fn sample_ld(
         findable,
         sampled,
     } = ls;
-    let f = eval_cos(v, s, wi);
+    let f = eval_cos(v, s, wi, params.fast);
     let zero = F32s::splat(0.0);
     let f_zero = f.x.eq(zero) & f.y.eq(zero) & f.z.eq(zero);
     let ok = sampled & !f_zero & pdf.gt(zero) & pmf.gt(zero);
@@ -252,7 +280,7 @@ fn sample_ld(
     v.shadow_t_max = at_point.select(to_t_max, F32s::splat(f32::INFINITY));
     let pl = pmf * pdf;
     let w = findable.select(
-        power_heuristic(pl, bsdf_pdf(s, wi, params.strategy)),
+        power_heuristic(pl, bsdf_pdf(v, s, wi, params.fast)),
         F32s::splat(1.0),
     );
     v.shadow_c = v.beta.mul_elem(f.mul_elem(li).scale(w / pl));
@@ -428,14 +456,26 @@ fn continue_path(
     let ux = v.rng.next_f32(continues);
     let uy = v.rng.next_f32(continues);
     let cos_o = s.wo.dot(s.n);
-    let local = match params.strategy {
-        SamplingStrategy::Cosine => cosine_hemisphere(ux, uy),
-        _ => uniform_hemisphere(ux, uy),
-    };
-    let (fs, ft) = frame(s.n);
-    let wi = fs.scale(local.x) + ft.scale(local.y) + s.n.scale(local.z);
-    let pdf = strategy_pdf(local.z, params.strategy);
-    let value = smooth_eval_cos(v.f, cos_o, local.z);
+    let uniform = uniform_hemisphere(ux, uy);
+    let cosine = cosine_hemisphere(ux, uy);
+    let mut local = v.cosine.select3(cosine, uniform);
+    let mut sampled = Mask::splat(true);
+    let scalar = continues & v.brdf & v.has_smooth & cos_o.gt(zero);
+    if scalar.any() {
+        let lo = to_local(s, s.wo);
+        for i in 0..LANES {
+            if scalar.0[i] {
+                let u = glam::Vec2::new(ux.0[i], uy.0[i]);
+                match model(params.fast, v.object[i]).sample_mixture(lo.lane(i), u) {
+                    Some(li) => local.set_lane(i, li),
+                    None => sampled.0[i] = false,
+                }
+            }
+        }
+    }
+    let wi = s.fs.scale(local.x) + s.ft.scale(local.y) + s.n.scale(local.z);
+    let pdf = strategy_pdf(v, s, local, params.fast);
+    let value = smooth_eval_cos(v, s, local, params.fast);
     let weight = V3s {
         x: value.x / pdf,
         y: value.y / pdf,
@@ -443,6 +483,7 @@ fn continue_path(
     };
     let weight_zero = weight.x.eq(zero) & weight.y.eq(zero) & weight.z.eq(zero);
     let ok = continues
+        & sampled
         & v.has_smooth
         & cos_o.gt(zero)
         & local.z.gt(zero)
@@ -541,45 +582,90 @@ fn power_heuristic(a: F32s, b: F32s) -> F32s {
     infinite.select(F32s::splat(1.0), w)
 }
 
-/// The smooth part's `f·cos θi` in world directions (`Bsdf::eval_cos` for a
-/// flat diffuse surface: the shading normal is the geometric one).
+/// The smooth part's `f·cos θi` in world directions (`Bsdf::eval_cos` on a
+/// flat surface: the shading normal is the geometric one).
 #[inline(always)]
-fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s) -> V3s {
+fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> V3s {
     let zero = F32s::splat(0.0);
-    let (co, ci) = (s.wo.dot(s.n), wi.dot(s.n));
-    let above = co.gt(zero) & ci.gt(zero) & v.has_smooth;
-    above.select3(smooth_eval_cos(v.f, co, ci), V3s::splat(0.0))
+    let above = s.wo.dot(s.n).gt(zero) & wi.dot(s.n).gt(zero) & v.has_smooth;
+    above.select3(
+        smooth_eval_cos(v, s, to_local(s, wi), fast),
+        V3s::splat(0.0),
+    )
 }
 
-/// `SmoothBrdf::eval_cos` of a diffuse-only model with constant value `f`.
+/// `SmoothBrdf::eval_cos(wo, wi)` with `wi` local: lane-wise for diffuse-only
+/// models, by the scalar model in glossy lanes.
 #[inline(always)]
-fn smooth_eval_cos(f: V3s, co: F32s, ci: F32s) -> V3s {
+fn smooth_eval_cos(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene) -> V3s {
     let zero = F32s::splat(0.0);
-    let above = co.gt(zero) & ci.gt(zero);
-    let value = f.scale(ci);
+    let co = s.wo.dot(s.n);
+    let above = co.gt(zero) & li.z.gt(zero);
+    let value = v.f.scale(li.z);
     let keep = above & value.is_finite();
-    keep.select3(value.max(V3s::splat(0.0)), V3s::splat(0.0))
+    let mut out = keep.select3(value.max(V3s::splat(0.0)), V3s::splat(0.0));
+    let glossy = v.glossy & v.active;
+    if glossy.any() {
+        let lo = to_local(s, s.wo);
+        for i in 0..LANES {
+            if glossy.0[i] {
+                out.set_lane(i, model(fast, v.object[i]).eval_cos(lo.lane(i), li.lane(i)));
+            }
+        }
+    }
+    out
 }
 
 /// `Bsdf::pdf` of the light direction `wi` (smooth part only, picked with
 /// probability 1).
 #[inline(always)]
-fn bsdf_pdf(s: &SurfaceLanes, wi: V3s, strategy: SamplingStrategy) -> F32s {
+fn bsdf_pdf(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> F32s {
     let zero = F32s::splat(0.0);
     let (co, ci) = (s.wo.dot(s.n), wi.dot(s.n));
     let above = co.gt(zero) & ci.gt(zero);
-    above.select(strategy_pdf(ci, strategy), zero)
+    above.select(strategy_pdf(v, s, to_local(s, wi), fast), zero)
 }
 
-/// The strategy's solid-angle density at a local direction of height `z`.
+/// The lane's strategy's solid-angle density of local direction `li`
+/// (`Bsdf::strategy_pdf`; the BRDF mixture by the scalar model).
 #[inline(always)]
-fn strategy_pdf(z: F32s, strategy: SamplingStrategy) -> F32s {
+fn strategy_pdf(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene) -> F32s {
     let zero = F32s::splat(0.0);
-    let up = z.gt(zero);
-    match strategy {
-        SamplingStrategy::Cosine => up.select(z * INV_PI, zero),
-        _ => up.select(F32s::splat(INV_2PI), zero),
+    let up = li.z.gt(zero);
+    let cosine = up.select(li.z * INV_PI, zero);
+    let uniform = up.select(F32s::splat(INV_2PI), zero);
+    let mut out = v.cosine.select(cosine, uniform);
+    let brdf = v.brdf & v.active;
+    if brdf.any() {
+        let lo = to_local(s, s.wo);
+        for i in 0..LANES {
+            if brdf.0[i] {
+                out.0[i] = model(fast, v.object[i]).pdf_mixture(lo.lane(i), li.lane(i));
+            }
+        }
     }
+    out
+}
+
+/// World direction `w` in the lanes' shading frames (`Frame::to_local`).
+#[inline(always)]
+fn to_local(s: &SurfaceLanes, w: V3s) -> V3s {
+    V3s {
+        x: w.dot(s.fs),
+        y: w.dot(s.ft),
+        z: w.dot(s.n),
+    }
+}
+
+/// The smooth model of a lane's object (lanes only hold objects of `fast`).
+#[inline(always)]
+fn model(fast: &FastScene, object: u32) -> crate::bsdf::SmoothBrdf {
+    fast.object(object).map_or_else(black, |o| o.smooth)
+}
+
+/// A model that reflects nothing (never used: every lane's object is in the table).
+fn black() -> crate::bsdf::SmoothBrdf {
+    crate::bsdf::SmoothBrdf::new(glam::Vec3::ZERO, glam::Vec3::ZERO, None, 1.0, 1.0)
 }
 
 /// `Frame::from_normal`: the tangents `s`, `t` around unit `n`.

@@ -16,7 +16,6 @@ pub use tables::FastScene;
 use super::WAVE;
 use super::shadow::ShadowQueue;
 use crate::accel::Hit;
-use crate::bsdf::SamplingStrategy;
 use crate::geometry::Shape;
 use crate::integrator::RenderContext;
 use crate::integrator::path::{PathState, PathTracer};
@@ -25,15 +24,6 @@ use crate::math::lanes::LANES;
 use glam::Vec3;
 use kernel::{KernelParams, VertexLanes};
 
-/// The strategy the kernel samples smooth surfaces with under `tracer`, or
-/// `None` where it has no lane-wise form (forced BRDF sampling).
-pub(super) fn kernel_strategy(tracer: &PathTracer) -> Option<SamplingStrategy> {
-    match tracer.strategy(Vec3::ZERO) {
-        s @ (SamplingStrategy::Uniform | SamplingStrategy::Cosine) => Some(s),
-        SamplingStrategy::Brdf => None,
-    }
-}
-
 /// Shades the paths `candidates` (path index, index of its hit in `hits`), all
 /// hitting objects of `ctx.fast`, one vertex each: their light samples go to
 /// `shadow`; the paths the kernel does not shade are appended to `bailed`.
@@ -41,7 +31,6 @@ pub(super) fn kernel_strategy(tracer: &PathTracer) -> Option<SamplingStrategy> {
 pub(super) fn shade(
     tracer: &PathTracer,
     ctx: &RenderContext<'_>,
-    strategy: SamplingStrategy,
     paths: &mut [PathState; WAVE],
     rngs: &mut [Rng],
     hits: &[Option<Hit>],
@@ -53,10 +42,10 @@ pub(super) fn shade(
         tracer,
         lights: ctx.lights,
         eps: ctx.scene.shadow_ray_epsilon,
-        strategy,
+        fast: &ctx.fast,
     };
     for chunk in candidates.chunks(LANES) {
-        let mut lanes = gather(ctx, paths, rngs, hits, chunk);
+        let mut lanes = gather(tracer, ctx, paths, rngs, hits, chunk);
         shade_lanes(&mut lanes, &params);
         scatter(&lanes, paths, rngs, chunk, shadow, bailed);
     }
@@ -73,6 +62,7 @@ fn shade_lanes(lanes: &mut VertexLanes, params: &KernelParams<'_>) {
 
 /// The lanes of the paths `chunk` (at most [`LANES`]).
 fn gather(
+    tracer: &PathTracer,
     ctx: &RenderContext<'_>,
     paths: &[PathState; WAVE],
     rngs: &[Rng],
@@ -108,7 +98,7 @@ fn gather(
         v.p2.set_lane(lane, corner(2));
         v.b1.0[lane] = hit.u;
         v.b2.0[lane] = hit.v;
-        v.set_object(lane, object);
+        v.set_object(lane, hit.object, object, tracer.strategy(object.ks));
         v.origin.set_lane(lane, path.ray.origin);
         v.dir.set_lane(lane, path.ray.dir);
         v.time.0[lane] = path.ray.time;

@@ -2,12 +2,14 @@
 //! of each, looked up once per render instead of once per hit.
 //!
 //! The kernel covers the common case of the benchmark and course scenes: an
-//! untransformed, flat-shaded, untextured triangle mesh with a diffuse-only
-//! material (no specular lobe, no glossy part, not a dielectric), emissive or
-//! not. Every other object is shaded by the scalar per-vertex steps, which
-//! are the specification the kernel is tested against.
+//! untransformed, flat-shaded, untextured triangle mesh with a plain material
+//! (a smooth BRDF, no specular lobe, not a dielectric), emissive or not.
+//! Diffuse-only materials are evaluated and sampled lane-wise; glossy ones
+//! (every BRDF of the course) by their scalar model per lane. Every other
+//! object is shaded by the scalar per-vertex steps, which are the
+//! specification the kernel is tested against.
 
-use crate::bsdf::BrdfKind;
+use crate::bsdf::{BrdfKind, SmoothBrdf};
 use crate::geometry::Shape;
 use crate::light::{Light, LightSet};
 use crate::material::MaterialKind;
@@ -19,9 +21,15 @@ use glam::Vec3;
 pub struct FastObject {
     /// Index into `Scene::shapes` (a triangle mesh).
     pub shape: u32,
-    /// The BRDF's constant value `f` (kd, or kd/π for the normalized and
-    /// Torrance–Sparrow-free modified models): `f·cos θi` is the smooth part.
+    /// The smooth part's model (what glossy lanes evaluate and sample).
+    pub smooth: SmoothBrdf,
+    /// The smooth part is diffuse only: `f·cos θi` with the constant `f`
+    /// below, evaluated lane-wise.
+    pub diffuse_only: bool,
+    /// The diffuse BRDF's constant value (kd, or kd/π, as the model has it).
     pub f: Vec3,
+    /// The specular coefficient (which picks the sampling strategy).
+    pub ks: Vec3,
     /// `kd + ks` of the material (the course roulette's reflectance).
     pub reflectance: Vec3,
     /// The smooth part is non-zero (light samples and BSDF samples exist).
@@ -83,16 +91,10 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
         return None;
     }
     let material = scene.materials.get(object.material as usize)?;
-    if material.kind != MaterialKind::Plain || material.specular != Vec3::ZERO {
+    if material.kind != MaterialKind::Plain {
         return None;
     }
-    if material
-        .brdf
-        .is_some_and(|b| b.kind == BrdfKind::TorranceSparrow)
-    {
-        return None;
-    }
-    let smooth = crate::bsdf::SmoothBrdf::for_material(
+    let smooth = SmoothBrdf::for_material(
         material.diffuse,
         material.specular,
         material.brdf,
@@ -100,6 +102,7 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
         material.refraction_index,
         material.absorption_index,
     );
+    let diffuse_only = material.specular == Vec3::ZERO && smooth.kind != BrdfKind::TorranceSparrow;
     // With no glossy part f·cos θ = f_d · cos θ: evaluating at normal incidence
     // (cos θ = 1) reads f_d off the model itself, whichever convention it has.
     let f = smooth.eval_cos(Vec3::Z, Vec3::Z);
@@ -109,9 +112,12 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
     };
     Some(FastObject {
         shape: object.instance.shape,
+        smooth,
+        diffuse_only,
         f,
+        ks: material.specular,
         reflectance: material.diffuse + material.specular,
-        has_smooth: material.diffuse != Vec3::ZERO,
+        has_smooth: material.diffuse != Vec3::ZERO || material.specular != Vec3::ZERO,
         emitter,
     })
 }
