@@ -289,10 +289,9 @@ fn time_budget_stops_on_whole_passes() {
         "{line}"
     );
     let passes: u32 = line
-        .rsplit("passes=")
-        .next()
-        .unwrap()
-        .trim()
+        .split_whitespace()
+        .find_map(|field| field.strip_prefix("passes="))
+        .unwrap_or_else(|| panic!("no passes= in {line}"))
         .parse()
         .unwrap();
     assert!(passes >= 2, "{line}");

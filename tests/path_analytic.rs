@@ -387,7 +387,9 @@ fn batched_paths_equal_single_paths() {
     for backend in backends {
         let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
         let lights = build_lights(&scene);
-        let ctx = RenderContext::new(&scene, accel.as_ref(), &lights);
+        // The scalar steps only: the SIMD kernel's rounding is held to the
+        // reference in `tests/path_wave.rs`.
+        let ctx = RenderContext::scalar(&scene, accel.as_ref(), &lights);
         for (is, nee, rr) in [
             (false, false, false),
             (true, true, false),

@@ -7,6 +7,18 @@
 //! random stream, so a path's value does not depend on the wave it is traced
 //! in. The one difference is when shadow rays are tested: after every path of
 //! the step has been shaded, which adds the same terms in the same order.
+//!
+//! Each step runs as a pipeline over queues: the live paths' rays go to the
+//! accelerator as one batch; the hits on objects the SIMD kernel admits
+//! ([`FastScene`]: flat untransformed meshes with a plain material) queue up
+//! and are shaded [`LANES`](crate::math::lanes::LANES) at a time over
+//! structure-of-arrays lanes (`simd`); every other hit, miss and handed-back
+//! lane takes the scalar steps; the step's shadow rays then go to the
+//! accelerator as one batch. The kernel rounds differently from the scalar
+//! steps (see `simd::kernel`), so a wave matches the reference bit for bit
+//! only with the kernel off ([`RenderContext::scalar`]), and per sample up to
+//! float rounding with it on (`tests/path_wave.rs` checks both). Memory is
+//! bounded by the wave: [`WAVE`] paths and their queues, whatever the image.
 
 mod shadow;
 mod simd;
