@@ -1,12 +1,38 @@
-//! Packet queries: up to [`PACKET`] rays per call through `rtcIntersect16`
-//! (present, with the same SoA layout, in Embree 3 and 4; the call signatures
-//! differ as in `query.rs`). Packets pay off for coherent rays (camera rays of
-//! a pixel and its neighbours).
+//! Packet queries: up to [`PACKET`] rays per call through `rtcIntersect16` and
+//! `rtcOccluded16` (present, with the same SoA layout, in Embree 3 and 4; the
+//! call signatures differ as in `query.rs`). Packets pay off for coherent rays
+//! (camera rays of a pixel and its neighbours, shadow rays from their hits).
 //!
-//! There is deliberately no occlusion packet (coherent shadow rays go as
-//! closest-hit packets instead, `EmbreeAccel::occluded_batch`): on Debian's Embree 3.13.5,
-//! `rtcOccluded16` never returned for some rays in a scene with sphere (point)
-//! geometry (the rays of `tests::random`).
+//! # Why occlusion packets never carry the coherent hint
+//!
+//! On Debian 12's Embree 3.13.5, `rtcOccluded16` with
+//! `RTC_INTERSECT_CONTEXT_FLAG_COHERENT` can spin forever. That is a bug in the
+//! library binary, not in how Ember calls it (the valid mask is `-1`/`0` ints,
+//! the packet 64-byte aligned, every active lane passes `ray.valid()`; Ember
+//! registers no callbacks). With the coherent flag, every BVH of the scene
+//! built without motion blur and with AABB nodes (triangles, instances) is
+//! traversed by `BVHNIntersectorKHybrid::occludedCoherent`, which loops over
+//! ray octants with `do { … valid_bits &= ~octant_lanes; } while (valid_bits)`
+//! where `size_t valid_bits = movemask(valid)`. In the AVX-512 (16-wide)
+//! kernels of Debian's build, all four occluded instantiations (BVH4/BVH8,
+//! robust or not) store that mask with a 16-bit `kmovw` into an 8-byte stack
+//! slot and then read the slot back as 64 bits (`cmpq`, `tzcnt`, `andn`): the
+//! upper 48 bits are whatever an earlier call left on the stack. When they are
+//! not zero, `valid_bits` never becomes 0 and the loop never ends (seen in
+//! gdb: lanes `0x3000`, slot `0x40182d5a40183000`). Spheres were only the
+//! trigger that was first observed: a scene's point (sphere) BVH is traversed
+//! before its instance BVH within the same call and leaves float data in that
+//! slot. The incoherent path (`BVHNIntersectorKHybrid::occluded`) reads the
+//! mask through a register and returns; so does `rtcIntersect16`, coherent or
+//! not, whose octant loop keeps its mask in a register (no such store).
+//!
+//! So [`occluded16`] always asks for incoherent traversal: the flag is only a
+//! performance hint, and both paths answer the same. The same is done on
+//! Embree 4, where the coherent octant loop is the same source (the 4.4
+//! library of `tools/embree4-prefix.sh` was checked to return either way; the
+//! hint is dropped there too so no build of either major version can hit it).
+//! `tests::packets` runs occlusion packets in a child process with a time
+//! limit on a scene that hangs with the coherent flag.
 
 use super::ffi;
 use super::layout::RayHit16Slot;
@@ -21,7 +47,12 @@ const _: () = assert!(std::mem::align_of::<ffi::RTCRayHit16>() >= 64);
 
 /// Lane masks: -1 active, 0 inactive (Embree's `valid` convention).
 #[repr(C, align(64))]
-pub(super) struct Valid([i32; PACKET]);
+pub(super) struct Valid(pub(super) [i32; PACKET]);
+
+impl Valid {
+    /// No lane active.
+    pub(super) const NONE: Valid = Valid([0; PACKET]);
+}
 
 /// Every lane active.
 pub(super) const ALL_LANES: Valid = Valid([-1; PACKET]);
@@ -52,7 +83,7 @@ pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
 /// Active lanes: the rays Embree accepts (the others are reported as misses /
 /// unoccluded, as the single-ray queries do).
 fn valid_lanes(rays: &[RayQuery]) -> Valid {
-    let mut v = Valid([0; PACKET]);
+    let mut v = Valid::NONE;
     for (lane, q) in v.0.iter_mut().zip(rays) {
         *lane = if q.is_valid() { -1 } else { 0 };
     }
@@ -131,4 +162,69 @@ pub(super) unsafe fn raw_intersect16(
     // SAFETY: as in the Embree 3 version, with `args` initialised as
     // rtcInitIntersectArguments would.
     unsafe { ffi::rtcIntersect16(valid.0.as_ptr(), scene.raw(), rh, &mut args) };
+}
+
+/// Occlusion of `rays` (at most [`PACKET`]) into `out[..rays.len()]`, as one
+/// `rtcOccluded16`. Rays Embree would reject are unoccluded, as in
+/// [`query::occluded1`](super::query::occluded1). Always traversed as
+/// incoherent rays (see the module docs for why `coherent` is not passed on).
+pub(super) fn occluded16(scene: &Scene, rays: &[RayQuery], out: &mut [bool]) {
+    let n = rays.len().min(PACKET).min(out.len());
+    let valid = valid_lanes(&rays[..n]);
+    let mut slot = RayHit16Slot::default();
+    let rh = &mut slot.rh;
+    for (i, q) in rays[..n].iter().enumerate() {
+        // Inactive lanes keep the zeroed default, as in `intersect16`.
+        if valid.0[i] != 0 {
+            set_lane(rh, i, q);
+        }
+    }
+    // SAFETY: `slot` is a RayHit16Slot (64-byte aligned) whose first member,
+    // `rh.ray`, is the RTCRay16 at the slot's address; every active lane holds
+    // a ray that passes Embree's `ray.valid()`, inactive lanes are zeroed and
+    // ignored. Occlusion writes only `tfar`.
+    unsafe { raw_occluded16(scene, &valid, slot.as_mut_ptr().cast(), false) };
+    let ray = &slot.rh.ray;
+    for (i, out) in out[..n].iter_mut().enumerate() {
+        // Embree marks an occluded lane with tfar = -inf.
+        *out = valid.0[i] != 0 && ray.tfar[i] == f32::NEG_INFINITY;
+    }
+}
+
+/// `rtcOccluded16` on `ray` for the lanes `valid` marks, with the coherent
+/// context flag when `coherent` (which can hang: see the module docs; only
+/// tests pass `true`, to show the library still needs the workaround).
+///
+/// # Safety
+/// `ray` points to a writable, 64-byte aligned `RTCRay16` whose active lanes
+/// hold rays Embree accepts (inactive lanes initialised).
+#[cfg(embree3)]
+pub(super) unsafe fn raw_occluded16(
+    scene: &Scene,
+    valid: &Valid,
+    ray: *mut ffi::RTCRay16,
+    coherent: bool,
+) {
+    let mut ctx = super::query::intersect_context(coherent);
+    // SAFETY: `scene` is committed and alive for the call; `valid` is 64-byte
+    // aligned; `ray` as the caller guarantees; `ctx` is initialised as
+    // rtcInitIntersectContext would. Embree writes only the lanes' `tfar`.
+    unsafe { ffi::rtcOccluded16(valid.0.as_ptr(), scene.raw(), &mut ctx, ray) };
+}
+
+/// `rtcOccluded16` on `ray` for the lanes `valid` marks.
+///
+/// # Safety
+/// As for the Embree 3 version.
+#[cfg(embree4)]
+pub(super) unsafe fn raw_occluded16(
+    scene: &Scene,
+    valid: &Valid,
+    ray: *mut ffi::RTCRay16,
+    coherent: bool,
+) {
+    let mut args = super::query::occluded_arguments(coherent);
+    // SAFETY: as in the Embree 3 version, with `args` initialised as
+    // rtcInitOccludedArguments would.
+    unsafe { ffi::rtcOccluded16(valid.0.as_ptr(), scene.raw(), ray, &mut args) };
 }

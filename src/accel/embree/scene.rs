@@ -159,4 +159,14 @@ impl Scene {
     pub fn intersect16(&self, rays: &[RayQuery], out: &mut [Option<RawHit>], coherent: bool) {
         packet::intersect16(self, rays, out, coherent)
     }
+
+    /// [`occluded1`](Self::occluded1) for up to [`PACKET`](super::PACKET) rays
+    /// at once (one `rtcOccluded16`): `out[i]` answers `rays[i]` for
+    /// `i < min(rays.len(), out.len(), PACKET)`; other slots are untouched.
+    /// Always traversed as incoherent rays: Debian's Embree 3.13.5 can hang on
+    /// coherent occlusion packets (see `packet.rs`).
+    #[inline]
+    pub fn occluded16(&self, rays: &[RayQuery], out: &mut [bool]) {
+        packet::occluded16(self, rays, out)
+    }
 }

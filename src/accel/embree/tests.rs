@@ -5,6 +5,7 @@ use crate::geometry::{Sphere, TriangleMesh};
 use crate::math::Rng;
 use glam::{Affine3A, Vec3};
 
+mod packets;
 mod random;
 mod wrapper;
 

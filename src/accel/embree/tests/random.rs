@@ -251,8 +251,8 @@ fn queries_from_several_rayon_threads_agree_with_serial() {
 /// Batches (`intersect_batch` / `occluded_batch`, coherent or not, including
 /// a partial last packet and rays Embree must never see) answer exactly what
 /// the single-ray queries answer, on both traversal modes. (This scene, with
-/// spheres, is also the one on which Debian's `rtcOccluded16` never returns;
-/// see `packet.rs`.)
+/// spheres, is also the one on which Debian's `rtcOccluded16` first hung with
+/// the coherent flag; see `packet.rs` and `tests::packets`.)
 #[test]
 fn packets_agree_with_single_rays() {
     let (shapes, instances) = mixed_scene();
