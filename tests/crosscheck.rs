@@ -5,7 +5,8 @@ use ember::accel::brute::BruteForce;
 use ember::accel::bvh::Bvh;
 use ember::accel::{Accel, Backend, build};
 use ember::camera::CameraDesc;
-use ember::diagnostics::crosscheck::{CrosscheckReport, crosscheck};
+use ember::diagnostics::bench::BenchRays;
+use ember::diagnostics::crosscheck::{CrosscheckReport, OCCLUDED_AGREE_MIN, crosscheck};
 use ember::geometry::{Instance, Ray, Shape, Sphere, TriangleMesh};
 use ember::math::Rng;
 use ember::scene::{Object, Scene};
@@ -137,7 +138,31 @@ fn check(s: &Scene, rays: usize, seed: u64) -> CrosscheckReport {
         bvh.both_hit > rays / 20,
         "too few hits to test anything: {bvh}"
     );
+    for b in &others {
+        check_occluded_batches(s, b.as_ref(), rays, seed);
+    }
     report
+}
+
+/// `occluded_batch` (Embree: 16-wide occlusion packets), coherent and not,
+/// agrees with the backend's own `intersect(..).is_some()` as closely as
+/// single-ray `occluded` must, on random rays and on tiled camera rays.
+fn check_occluded_batches(s: &Scene, a: &dyn Accel, rays: usize, seed: u64) {
+    let set = BenchRays::new(s, rays, seed);
+    for (kind, rays) in [("incoherent", &set.incoherent), ("camera", &set.camera)] {
+        let hit: Vec<bool> = rays.iter().map(|r| a.intersect(r).is_some()).collect();
+        for coherent in [false, true] {
+            let mut blocked = vec![false; rays.len()];
+            a.occluded_batch(rays, &mut blocked, coherent);
+            let agree = blocked.iter().zip(&hit).filter(|(b, h)| b == h).count();
+            let fraction = agree as f64 / rays.len().max(1) as f64;
+            assert!(
+                fraction >= OCCLUDED_AGREE_MIN,
+                "{} {kind} occluded_batch(coherent={coherent}) agrees with intersect on {fraction}",
+                a.name()
+            );
+        }
+    }
 }
 
 /// No hit record may contain NaN, and barycentrics lie in the triangle.

@@ -163,8 +163,11 @@ fn raw_coherent(scene: &Scene, rays: &[RayQuery]) -> Vec<bool> {
 }
 
 /// Occlusion of `rays` as this process's [`Mode`] asks, checked against
-/// `rtcOccluded1` ray by ray.
+/// `rtcOccluded1` ray by ray; in [`Mode::Wrapper`] also the closest hits of
+/// a coherent `rtcIntersect16` (whose octant loop is the same source) against
+/// `rtcIntersect1`. Each packet call gets a dirty stack below it.
 fn check_packet(scene: &Scene, rays: &[RayQuery]) {
+    dirty_stack();
     let got = match Mode::current() {
         Mode::Wrapper => {
             let mut out = vec![false; rays.len()];
@@ -175,16 +178,26 @@ fn check_packet(scene: &Scene, rays: &[RayQuery]) {
     };
     let want: Vec<bool> = rays.iter().map(|q| scene.occluded1(q, false)).collect();
     assert_eq!(got, want);
+    if Mode::current() == Mode::Wrapper {
+        let mut hits = vec![None; rays.len()];
+        dirty_stack();
+        scene.intersect16(rays, &mut hits, true);
+        let ids = |h: &[Option<RawHit>]| h.iter().map(|h| h.map(|h| h.geom_id)).collect::<Vec<_>>();
+        let single: Vec<_> = rays.iter().map(|q| scene.intersect1(q, false)).collect();
+        assert_eq!(ids(&hits), ids(&single));
+    }
 }
 
 #[test]
 #[ignore = "child of occlusion_packets_return_on_the_sphere_scene"]
 fn child_sphere_scene() {
     let (shapes, instances) = hang_scene();
-    let a = build(&shapes, &instances);
     let rays = hang_packet();
-    assert!(a.scene.occluded1(&rays[12], false) && !a.scene.occluded1(&rays[13], false));
-    check_packet(&a.scene, &rays);
+    for traversal in [Traversal::Robust, Traversal::Fast] {
+        let a = EmbreeAccel::new(&shapes, &instances, traversal).unwrap();
+        assert!(a.scene.occluded1(&rays[12], false) && !a.scene.occluded1(&rays[13], false));
+        check_packet(&a.scene, &rays);
+    }
 }
 
 #[test]
@@ -192,10 +205,11 @@ fn child_sphere_scene() {
 fn child_dirty_stack() {
     // No sphere: the instanced triangle alone, with junk where Embree's frame goes.
     let (shapes, instances) = hang_scene();
-    let a = build(&shapes, &instances[1..]);
     let rays = hang_packet();
-    dirty_stack();
-    check_packet(&a.scene, &rays);
+    for traversal in [Traversal::Robust, Traversal::Fast] {
+        let a = EmbreeAccel::new(&shapes, &instances[1..], traversal).unwrap();
+        check_packet(&a.scene, &rays);
+    }
 }
 
 /// The scene `tests::random` first hung on, reduced: occlusion packets
@@ -207,8 +221,9 @@ fn occlusion_packets_return_on_the_sphere_scene() {
 }
 
 /// The hang needs no sphere, only non-zero bytes in one stack slot: the
-/// wrapper's packets return on a scene of one instanced triangle after the
-/// stack below the caller was filled with junk.
+/// wrapper's packets (occlusion, and coherent closest-hit) return on a scene
+/// of one instanced triangle after the stack below the caller was filled
+/// with junk.
 #[test]
 fn occlusion_packets_return_on_a_dirty_stack() {
     let name = "accel::embree::tests::packets::child_dirty_stack";
