@@ -18,6 +18,9 @@
 //! * `RTC_GEOMETRY_TYPE_SPHERE_POINT` reports the far side for a ray that
 //!   starts inside the sphere (refraction needs it), directly and through an
 //!   instance, so no user geometry is needed.
+//! * Debian's `rtcOccluded16` can loop forever when asked for coherent
+//!   traversal (a miscompiled mask in its AVX-512 kernels, not Ember's
+//!   input), so occlusion packets always go as incoherent (`packet.rs`).
 //! * Debian builds Embree with assertions on: a ray with a NaN or huge
 //!   coordinate aborts the process inside `rtcIntersect1`. Such rays never
 //!   reach Embree (see [`RayQuery`]); they miss.
@@ -295,7 +298,7 @@ impl Accel for EmbreeAccel {
     /// 3.13.5 can hang on coherent ones, see `packet.rs`). Measured with
     /// `cargo bench --bench occlusion` on sphere scenes: 1.8–2.3× the
     /// single-ray rate for coherent and for incoherent shadow rays, and
-    /// 1.3× the closest-hit packets that stood in for them before.
+    /// 1.3–2.6× the closest-hit packets that stood in for them before.
     fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], _coherent: bool) {
         let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
         for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {

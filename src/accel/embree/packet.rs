@@ -7,32 +7,37 @@
 //!
 //! On Debian 12's Embree 3.13.5, `rtcOccluded16` with
 //! `RTC_INTERSECT_CONTEXT_FLAG_COHERENT` can spin forever. That is a bug in the
-//! library binary, not in how Ember calls it (the valid mask is `-1`/`0` ints,
-//! the packet 64-byte aligned, every active lane passes `ray.valid()`; Ember
-//! registers no callbacks). With the coherent flag, every BVH of the scene
-//! built without motion blur and with AABB nodes (triangles, instances) is
-//! traversed by `BVHNIntersectorKHybrid::occludedCoherent`, which loops over
-//! ray octants with `do { … valid_bits &= ~octant_lanes; } while (valid_bits)`
-//! where `size_t valid_bits = movemask(valid)`. In the AVX-512 (16-wide)
-//! kernels of Debian's build, all four occluded instantiations (BVH4/BVH8,
-//! robust or not) store that mask with a 16-bit `kmovw` into an 8-byte stack
-//! slot and then read the slot back as 64 bits (`cmpq`, `tzcnt`, `andn`): the
-//! upper 48 bits are whatever an earlier call left on the stack. When they are
-//! not zero, `valid_bits` never becomes 0 and the loop never ends (seen in
-//! gdb: lanes `0x3000`, slot `0x40182d5a40183000`). Spheres were only the
-//! trigger that was first observed: a scene's point (sphere) BVH is traversed
-//! before its instance BVH within the same call and leaves float data in that
-//! slot. The incoherent path (`BVHNIntersectorKHybrid::occluded`) reads the
-//! mask through a register and returns; so does `rtcIntersect16`, coherent or
-//! not, whose octant loop keeps its mask in a register (no such store).
+//! library binary, not in how Ember calls it: the valid mask is `-1`/`0` ints,
+//! the packet 64-byte aligned, every active lane passes `ray.valid()`, Ember
+//! registers no callbacks (spheres are Embree's own `SPHERE_POINT`s), and the
+//! same packets return with the incoherent flag. With the coherent flag, each
+//! BVH of the scene with AABB nodes and no motion blur (triangles, instances)
+//! is traversed by `BVHNIntersectorKHybrid::occludedCoherent`, which loops over
+//! ray octants: `size_t valid_bits = movemask(valid); do { … valid_bits &=
+//! ~octant_lanes; … } while (valid_bits);`. In Debian's build of the 16-wide
+//! AVX-512 kernels the compiler stores that mask with a 16-bit `kmovw` into an
+//! 8-byte stack slot and reads the slot back as 64 bits (`cmpq`, `tzcnt`,
+//! `andn`), so its upper 48 bits are whatever earlier code left there. When
+//! they are not zero, `valid_bits` never reaches 0 and the loop never ends: in
+//! gdb, lanes `0x3000` sat in a slot reading `0x40182d5a40183000`. Four
+//! functions of `libembree3.so.3.13.5` have that store and wide load, all of
+//! them occlusion kernels (BVH4/BVH8, robust or not, by their shape).
 //!
-//! So [`occluded16`] always asks for incoherent traversal: the flag is only a
-//! performance hint, and both paths answer the same. The same is done on
-//! Embree 4, where the coherent octant loop is the same source (the 4.4
-//! library of `tools/embree4-prefix.sh` was checked to return either way; the
-//! hint is dropped there too so no build of either major version can hit it).
-//! `tests::packets` runs occlusion packets in a child process with a time
-//! limit on a scene that hangs with the coherent flag.
+//! Spheres were only the first trigger seen: a scene's point BVH is traversed
+//! before its instance BVH within the same call and leaves float data in the
+//! slot. A scene of one instanced triangle hangs the same way, in both
+//! traversal modes, once the caller has filled the stack below it with junk;
+//! coherent `rtcIntersect16` returns on the same scenes and stacks
+//! (`tests::packets` checks all of this in child processes with a time limit).
+//!
+//! So [`occluded16`] always asks for incoherent traversal. The flag is only a
+//! hint, the incoherent path keeps its mask in a register, and it is the
+//! faster one anyway (`cargo bench --bench occlusion`, sphere scenes: 1.8–2.3×
+//! the single-ray rate on Embree 3.13.5). Embree 4 gets the same: the 4.4
+//! library of `tools/embree4-prefix.sh` (built with clang) returns either way
+//! but runs occlusion packets 1.04–2.4× faster without the hint, and the octant
+//! loop is the same source, which a GCC build (Debian 13's 4.3) may compile the
+//! same way.
 
 use super::ffi;
 use super::layout::RayHit16Slot;
@@ -193,7 +198,8 @@ pub(super) fn occluded16(scene: &Scene, rays: &[RayQuery], out: &mut [bool]) {
 
 /// `rtcOccluded16` on `ray` for the lanes `valid` marks, with the coherent
 /// context flag when `coherent` (which can hang: see the module docs; only
-/// tests pass `true`, to show the library still needs the workaround).
+/// `tests::packets` passes `true`, to probe whether the library still needs
+/// the workaround).
 ///
 /// # Safety
 /// `ray` points to a writable, 64-byte aligned `RTCRay16` whose active lanes

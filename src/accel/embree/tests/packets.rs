@@ -233,8 +233,9 @@ fn occlusion_packets_return_on_a_dirty_stack() {
 /// Whether the library still needs the workaround: on Debian's Embree 3.13.5
 /// a coherent occlusion packet on either scene never returns. Ignored (it
 /// asserts a library bug, and takes [`LIMIT`] per scene); run it with
-/// `--ignored` after an Embree upgrade: if it fails, the coherent path works
-/// there and `packet.rs` may stop dropping the hint.
+/// `--ignored` after an Embree 3 upgrade: if it fails, the coherent path works
+/// there. (The 4.4 library of `tools/embree4-prefix.sh` returns either way.)
+#[cfg(embree3)]
 #[test]
 #[ignore = "probe of the library bug; see packet.rs"]
 fn library_hangs_on_coherent_occlusion_packets() {
