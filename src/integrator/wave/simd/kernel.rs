@@ -143,8 +143,8 @@ impl VertexLanes {
         self.f.set_lane(i, o.f);
         self.reflectance.set_lane(i, o.reflectance);
         self.has_smooth.0[i] = o.has_smooth;
+        self.emits.0[i] = o.emitter.is_some();
         if let Some(e) = &o.emitter {
-            self.emits.0[i] = true;
             self.radiance.set_lane(i, e.radiance);
             self.two_sided.0[i] = e.two_sided;
             self.inv_area.0[i] = e.inv_area;

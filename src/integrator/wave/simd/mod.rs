@@ -44,8 +44,14 @@ pub(super) fn shade(
         eps: ctx.scene.shadow_ray_epsilon,
         fast: &ctx.fast,
     };
+    let Some(&(first, _)) = candidates.first() else {
+        return;
+    };
+    // One set of lanes for every chunk: refilling only the active lanes (the
+    // others are masked off) saves clearing kilobytes per chunk.
+    let mut lanes = VertexLanes::empty(rngs[first as usize].to_parts());
     for chunk in candidates.chunks(LANES) {
-        let mut lanes = gather(tracer, ctx, paths, rngs, hits, chunk);
+        gather(&mut lanes, tracer, ctx, paths, rngs, hits, chunk);
         shade_lanes(&mut lanes, &params);
         scatter(&lanes, paths, rngs, chunk, shadow, bailed);
     }
@@ -60,16 +66,18 @@ fn shade_lanes(lanes: &mut VertexLanes, params: &KernelParams<'_>) {
     kernel::shade(lanes, params);
 }
 
-/// The lanes of the paths `chunk` (at most [`LANES`]).
+/// Fills `v` with the lanes of the paths `chunk` (at most [`LANES`]); the
+/// lanes past the chunk keep stale data but are inactive.
 fn gather(
+    v: &mut VertexLanes,
     tracer: &PathTracer,
     ctx: &RenderContext<'_>,
     paths: &[PathState; WAVE],
     rngs: &[Rng],
     hits: &[Option<Hit>],
     chunk: &[(u8, u8)],
-) -> VertexLanes {
-    let mut v = VertexLanes::empty(rngs[chunk[0].0 as usize].to_parts());
+) {
+    v.active = crate::math::lanes::Mask::splat(false);
     for (lane, &(i, k)) in chunk.iter().enumerate() {
         let (path, rng) = (&paths[i as usize], &rngs[i as usize]);
         let Some(hit) = hits[k as usize] else {
@@ -111,7 +119,6 @@ fn gather(
         v.prev_p.set_lane(lane, path.prev_p);
         (v.rng.state[lane], v.rng.inc[lane]) = rng.to_parts();
     }
-    v
 }
 
 /// Writes the shaded lanes back to their paths and streams, queues their
