@@ -1,6 +1,14 @@
 //! The classic ray tracer (course 2019 hw1–hw3, 2022 hw2–hw4) for
 //! cameras without a `<Renderer>`.
 //!
+//! This module is the specification: [`Whitted::li_reference`] traces one
+//! camera sample's ray tree from the per-vertex steps below (`reach`, which
+//! ends at a miss (`on_miss`) or a decal; `local_light`; `shade_direct`;
+//! `finish`, with Beer's law and `spawn_branches`); the batch renders run
+//! ([`li_batch`](Integrator::li_batch)) composes the same steps stage by
+//! stage over many samples and is tested against it sample by sample
+//! (`tests/whitted_batch.rs`).
+//!
 //! At each hit, with `wo` towards the ray origin:
 //!
 //! ```text
@@ -23,11 +31,10 @@
 //! Radiance units are the scene's: with the course's classic scenes these are
 //! display values (0–255) and the film clamps them for a PNG.
 
-use super::rays::{MAX_CULLED_FACES, back_of_triangle, offset_ray, past, shadow_ray};
+use super::rays::{MAX_CULLED_FACES, back_of_triangle, past};
 use super::surface::{Surface, surface_at};
 use super::{Integrator, RenderContext, RenderStats};
 use crate::accel::Hit;
-use crate::bsdf::Bsdf;
 use crate::camera::Camera;
 use crate::geometry::Ray;
 use crate::light::LightSample;
@@ -52,21 +59,30 @@ impl Whitted {
             secondary_background: false,
         }
     }
+}
 
-    /// Radiance towards the origin of `ray`, which has been bounced `depth`
-    /// times: the ray's own hit, then its whole tree of specular branches,
-    /// traced depth first from an explicit stack (no recursion, so no depth
-    /// can overflow the thread's stack).
-    fn trace(
+// ---------------------------------------------------------------------------
+// The reference: one camera sample at a time
+// ---------------------------------------------------------------------------
+
+impl Whitted {
+    /// The reference estimator: the radiance along camera ray `ray`, its ray
+    /// tree traced alone, depth first from an explicit stack (no recursion, so
+    /// no depth can overflow the thread's stack). Every hit is shaded by the
+    /// per-vertex steps below, which [`li_batch`](Integrator::li_batch)
+    /// composes in the same order, drawing from `rng` in the same order, so
+    /// both give the same value per sample.
+    pub fn li_reference(
         &self,
         ctx: &RenderContext<'_>,
         ray: &Ray,
-        depth: u32,
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3 {
         let mut tree = RayTree::default();
-        let l = self.shade(ctx, ray, depth, Vec3::ONE, rng, stats, &mut tree);
+        // ---- The camera ray's own hit, which pushes the first branches
+        let l = self.shade(ctx, Branch::camera(*ray), rng, stats, &mut tree);
+        // ---- Then the whole tree of specular branches
         l + self.trace_tree(ctx, &mut tree, rng, stats)
     }
 
@@ -83,113 +99,174 @@ impl Whitted {
     ) -> Vec3 {
         let mut l = Vec3::ZERO;
         while let Some(b) = tree.stack.pop() {
-            l += self.shade(ctx, &b.ray, b.depth, b.throughput, rng, stats, tree);
+            l += self.shade(ctx, b, rng, stats, tree);
         }
         l
     }
 
-    /// `throughput` × the radiance that `ray` brings from its first hit
-    /// (emission, ambient and direct light, absorption); pushes the hit's
-    /// specular branches onto `tree`.
-    #[allow(clippy::too_many_arguments)]
+    /// The throughput of branch `b` × the radiance its ray brings from its
+    /// first hit (emission, ambient and direct light, absorption); pushes the
+    /// hit's specular branches onto `tree`.
     fn shade(
         &self,
         ctx: &RenderContext<'_>,
-        ray: &Ray,
-        depth: u32,
-        throughput: Vec3,
+        b: Branch,
         rng: &mut Rng,
         stats: &mut RenderStats,
         tree: &mut RayTree,
     ) -> Vec3 {
-        let mut ray = *ray;
+        // ---- Intersect; a miss or a `replace_all` decal ends the branch
+        let hit = intersect(ctx, &b.ray, b.depth, stats);
+        let v = match self.reach(ctx, b, hit, stats) {
+            Reached::End(l) => return l,
+            Reached::Vertex(v) => v,
+        };
+        // ---- Emission and the ambient term
+        let mut l = local_light(ctx, &v.surf);
+        // ---- One sample of every light, unless shadowed
+        shade_direct(ctx, &v.surf, rng, |shadow, c| {
+            if !occluded(ctx, &shadow, stats) {
+                l += c;
+            }
+        });
+        // ---- Beer's law, then the mirror, dielectric and conductor branches
+        self.finish(ctx, &v, l, rng, tree)
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The per-vertex steps, shared by the reference and the batch
+// ---------------------------------------------------------------------------
+
+/// A ray waiting to be traced: the camera ray or a specular branch.
+#[derive(Clone, Copy, Debug)]
+struct Branch {
+    ray: Ray,
+    /// Bounces before this ray.
+    depth: u32,
+    /// Product of the branch weights and absorptions from the camera to this ray.
+    throughput: Vec3,
+}
+
+impl Branch {
+    /// The camera ray of a sample: no bounce yet, full weight.
+    fn camera(ray: Ray) -> Self {
+        Branch {
+            ray,
+            depth: 0,
+            throughput: Vec3::ONE,
+        }
+    }
+}
+
+/// A hit to shade.
+struct Vertex<'a> {
+    /// The branch that reached it (a camera ray continued past culled back faces).
+    branch: Branch,
+    hit: Hit,
+    surf: Surface<'a>,
+}
+
+/// What a branch's ray found.
+#[allow(clippy::large_enum_variant)] // a short-lived value on the stack, never stored
+enum Reached<'a> {
+    /// Nothing to shade: the radiance the branch ends with (throughput
+    /// included), from a miss or a `replace_all` decal.
+    End(Vec3),
+    /// A surface to shade.
+    Vertex(Vertex<'a>),
+}
+
+/// The first hit of `ray` (camera rays, `depth` 0, as coherent rays); counts the ray.
+fn intersect(
+    ctx: &RenderContext<'_>,
+    ray: &Ray,
+    depth: u32,
+    stats: &mut RenderStats,
+) -> Option<Hit> {
+    stats.rays += 1;
+    if depth == 0 {
+        ctx.accel.intersect_coherent(ray)
+    } else {
+        ctx.accel.intersect(ray)
+    }
+}
+
+/// True when something blocks shadow ray `ray`; counts the ray.
+fn occluded(ctx: &RenderContext<'_>, ray: &Ray, stats: &mut RenderStats) -> bool {
+    stats.rays += 1;
+    ctx.accel.occluded(ray)
+}
+
+impl Whitted {
+    /// What branch `b` found, given `hit`, the first hit of its ray. A camera
+    /// ray that meets the back of a triangle passes through it when the scene
+    /// culls back faces (tracing on, at most [`MAX_CULLED_FACES`] times), and
+    /// is counted in `camera_back_faces` when it does not. A miss sees
+    /// [`on_miss`](Self::on_miss); a `replace_all` decal gives its colour.
+    fn reach<'a>(
+        &self,
+        ctx: &RenderContext<'a>,
+        mut b: Branch,
+        mut hit: Option<Hit>,
+        stats: &mut RenderStats,
+    ) -> Reached<'a> {
         let mut skipped = 0;
         let (hit, surf) = loop {
-            stats.rays += 1;
-            let hit = if depth == 0 {
-                ctx.accel.intersect_coherent(&ray)
-            } else {
-                ctx.accel.intersect(&ray)
+            let Some(h) = hit else {
+                return Reached::End(b.throughput * self.on_miss(ctx, &b.ray, b.depth));
             };
-            let Some(hit) = hit else {
-                return throughput * self.miss(ctx, &ray, depth);
-            };
-            let surf = surface_at(ctx.scene, &ray, &hit);
-            if depth == 0 && back_of_triangle(ctx.scene, &hit, &surf.si) {
+            let surf = surface_at(ctx.scene, &b.ray, &h);
+            if b.depth == 0 && back_of_triangle(ctx.scene, &h, &surf.si) {
                 if !ctx.scene.backface_culling {
                     stats.camera_back_faces += 1;
                 } else if skipped < MAX_CULLED_FACES {
                     // The camera ray passes through.
-                    ray = past(&ray, &surf.si, ctx.scene.shadow_ray_epsilon);
+                    b.ray = past(&b.ray, &surf.si, ctx.scene.shadow_ray_epsilon);
                     skipped += 1;
+                    hit = intersect(ctx, &b.ray, b.depth, stats);
                     continue;
                 }
             }
-            break (hit, surf);
+            break (h, surf);
         };
-        let ray = &ray;
-        if let Some(c) = surf.replace_all {
-            return throughput * c;
+        match surf.replace_all {
+            Some(c) => Reached::End(b.throughput * c),
+            None => Reached::Vertex(Vertex {
+                branch: b,
+                hit,
+                surf,
+            }),
         }
-        let mut l = local_light(ctx, &surf);
-        direct_light(ctx, &surf, ray.time, rng, |shadow, c| {
-            stats.rays += 1;
-            if !ctx.accel.occluded(&shadow) {
-                l += c;
-            }
-        });
-        self.finish(ctx, ray, &hit, &surf, l, depth, throughput, rng, tree)
     }
 
-    /// `throughput` × the radiance `l` gathered at a hit (emission, ambient
-    /// and direct light), attenuated by Beer's law for a ray that travelled
-    /// inside a dielectric; pushes the specular branches onto `tree` with
-    /// their share of the throughput (absorption included, since it scales
-    /// everything the branches bring too).
-    #[allow(clippy::too_many_arguments)]
+    /// The throughput of `v` × the radiance `l` gathered at its hit (emission,
+    /// ambient and direct light), attenuated by Beer's law for a ray that
+    /// travelled inside a dielectric; below `MaxRecursionDepth`, pushes the
+    /// specular branches onto `tree` with their share of the throughput
+    /// (absorption included, since it scales everything the branches bring too).
     fn finish(
         &self,
         ctx: &RenderContext<'_>,
-        ray: &Ray,
-        hit: &Hit,
-        surf: &Surface<'_>,
+        v: &Vertex<'_>,
         l: Vec3,
-        depth: u32,
-        throughput: Vec3,
         rng: &mut Rng,
         tree: &mut RayTree,
     ) -> Vec3 {
-        let scene = ctx.scene;
-        let si = &surf.si;
-        let eps = scene.shadow_ray_epsilon;
-        let mut throughput = throughput;
-        if let Some(t) = surf.beer_transmittance(hit.t * ray.dir.length()) {
+        let b = &v.branch;
+        let mut throughput = b.throughput;
+        if let Some(t) = v.surf.beer_transmittance(v.hit.t * b.ray.dir.length()) {
             throughput *= t;
         }
-        if depth < scene.max_recursion_depth {
-            let u = rng.next_2d();
-            // Pushed in reverse: the first branch is traced (and draws) first.
-            for branch in surf.bsdf.specular_branches(si.wo, u).iter().rev() {
-                if branch.weight == Vec3::ZERO {
-                    continue;
-                }
-                let next = offset_ray(si.p, si.ng, branch.wi, eps, f32::INFINITY, ray.time);
-                tree.push(next, depth + 1, throughput * branch.weight);
-            }
+        if b.depth < ctx.scene.max_recursion_depth {
+            spawn_branches(&v.surf, b.depth, throughput, rng, tree);
         }
         throughput * l
     }
 
-    /// False when [`finish`](Self::finish) would return `l` unchanged (no
-    /// specular branch to follow, no absorption to apply) without drawing
-    /// from the sample's stream.
-    fn has_work_to_finish(&self, ctx: &RenderContext<'_>, surf: &Surface<'_>, depth: u32) -> bool {
-        let branches = depth < ctx.scene.max_recursion_depth && surf.bsdf.specular.is_some();
-        branches || surf.absorbs()
-    }
-
-    /// Radiance of a ray that left the scene.
-    fn miss(&self, ctx: &RenderContext<'_>, ray: &Ray, depth: u32) -> Vec3 {
+    /// Radiance of a ray that left the scene after `depth` bounces (before
+    /// its throughput).
+    fn on_miss(&self, ctx: &RenderContext<'_>, ray: &Ray, depth: u32) -> Vec3 {
         let scene = ctx.scene;
         if ctx.lights.environment().is_some() {
             return ctx.lights.environment_le(ray.dir);
@@ -234,15 +311,6 @@ pub const EXACT_DEPTH: u32 = 8;
 /// dropped, which bounds the work of a sample whatever the depth.
 pub const MAX_BRANCHES_PER_SAMPLE: u32 = 1 << 14;
 
-/// A specular branch waiting to be traced.
-struct Branch {
-    ray: Ray,
-    /// Bounces before this ray.
-    depth: u32,
-    /// Product of the branch weights and absorptions from the camera to this ray.
-    throughput: Vec3,
-}
-
 /// The pending branches of one camera sample's ray tree.
 #[derive(Default)]
 struct RayTree {
@@ -270,68 +338,67 @@ impl RayTree {
     }
 }
 
+/// The rays leaving `surf` by reflection or refraction (mirror, dielectric,
+/// conductor; none for other materials), pushed onto `tree` one bounce deeper
+/// than `depth` with `throughput` × their weight. Draws one 2D sample from
+/// `rng` (the roughness perturbation, shared by both branches).
+fn spawn_branches(
+    surf: &Surface<'_>,
+    depth: u32,
+    throughput: Vec3,
+    rng: &mut Rng,
+    tree: &mut RayTree,
+) {
+    let u = rng.next_2d();
+    // Pushed in reverse: the first branch is traced (and draws) first.
+    for branch in surf.bsdf.specular_branches(surf.si.wo, u).iter().rev() {
+        if branch.weight == Vec3::ZERO {
+            continue;
+        }
+        tree.push(
+            surf.spawn_ray(branch.wi),
+            depth + 1,
+            throughput * branch.weight,
+        );
+    }
+}
+
 /// Emission plus the ambient term at a hit.
 fn local_light(ctx: &RenderContext<'_>, surf: &Surface<'_>) -> Vec3 {
     surf.emitted + ctx.scene.ambient_light * surf.ambient
 }
 
-/// One sample of every light at a hit: calls `add(shadow_ray, radiance)` for
-/// each sample that brings light if `shadow_ray` is unoccluded. Draws one 2D
-/// sample per light from `rng`, in light order.
-fn direct_light(
+/// Direct light at `surf`, one sample of every light: calls
+/// `add(shadow_ray, radiance)` for each sample that brings light if
+/// `shadow_ray` is unoccluded. Draws one 2D sample per light from `rng`, in
+/// light order (nothing for a surface without a smooth part).
+fn shade_direct(
     ctx: &RenderContext<'_>,
     surf: &Surface<'_>,
-    time: f32,
     rng: &mut Rng,
     mut add: impl FnMut(Ray, Vec3),
 ) {
-    let lit = LitPoint::of(0, surf);
-    sample_lights(ctx, &lit, rng, |ls| {
-        if let Some((shadow, c)) = light_contribution(ctx, &lit, &ls, time) {
+    sample_lights(ctx, surf, rng, |ls| {
+        if let Some((shadow, c)) = light_contribution(surf, &ls) {
             add(shadow, c);
         }
     });
 }
 
-/// What direct lighting needs of a shaded hit: about half a [`Surface`],
-/// which a batch copies for every camera ray.
-#[derive(Clone, Copy)]
-struct LitPoint {
-    /// The sample (index in the batch) the hit belongs to.
-    sample: usize,
-    p: Vec3,
-    /// Geometric normal, facing the incoming ray (the shadow ray's offset).
-    ng: Vec3,
-    wo: Vec3,
-    bsdf: Bsdf,
-}
-
-impl LitPoint {
-    fn of(sample: usize, surf: &Surface<'_>) -> Self {
-        LitPoint {
-            sample,
-            p: surf.si.p,
-            ng: surf.si.ng,
-            wo: surf.si.wo,
-            bsdf: surf.bsdf,
-        }
-    }
-}
-
-/// The light samples of [`direct_light`] (one per light, in light order, one
+/// The light samples of [`shade_direct`] (one per light, in light order, one
 /// 2D sample drawn from `rng` each), before the BSDF: calls `add` for each
 /// usable one. Nothing is drawn for a surface without a smooth part.
 fn sample_lights(
     ctx: &RenderContext<'_>,
-    lit: &LitPoint,
+    surf: &Surface<'_>,
     rng: &mut Rng,
     mut add: impl FnMut(LightSample),
 ) {
-    if !lit.bsdf.has_smooth() {
+    if !surf.bsdf.has_smooth() {
         return;
     }
     for light in 0..ctx.lights.len() {
-        let Some(ls) = ctx.lights.sample_li(light, lit.p, rng.next_2d()) else {
+        let Some(ls) = ctx.lights.sample_li(light, surf.si.p, rng.next_2d()) else {
             continue;
         };
         if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
@@ -342,22 +409,17 @@ fn sample_lights(
 }
 
 /// The shadow ray and the radiance it brings if unoccluded, for light sample
-/// `ls` at `lit`; `None` where the BSDF is zero.
-fn light_contribution(
-    ctx: &RenderContext<'_>,
-    lit: &LitPoint,
-    ls: &LightSample,
-    time: f32,
-) -> Option<(Ray, Vec3)> {
-    let f = lit.bsdf.eval_cos(lit.wo, ls.wi);
+/// `ls` at `surf`; `None` where the BSDF is zero.
+fn light_contribution(surf: &Surface<'_>, ls: &LightSample) -> Option<(Ray, Vec3)> {
+    let f = surf.bsdf.eval_cos(surf.si.wo, ls.wi);
     if f == Vec3::ZERO {
         return None;
     }
-    let eps = ctx.scene.shadow_ray_epsilon;
-    Some((
-        shadow_ray(lit.p, lit.ng, ls.wi, ls.distance, eps, time),
-        f * ls.li / ls.pdf,
-    ))
+    let shadow = match ls.point_from(surf.si.p) {
+        Some(p_light) => surf.spawn_ray_to(p_light),
+        None => surf.spawn_ray(ls.wi),
+    };
+    Some((shadow, f * ls.li / ls.pdf))
 }
 
 /// Texture coordinates of screen position `screen` (`[0, 1]²`, top-left origin)
@@ -376,7 +438,12 @@ pub fn background_uv(tex: &Texture, screen: Vec2) -> Vec2 {
     }
 }
 
+// ---------------------------------------------------------------------------
+// The batch renders run: the same steps, stage by stage over many samples
+// ---------------------------------------------------------------------------
+
 impl Integrator for Whitted {
+    /// The reference, [`Whitted::li_reference`].
     fn li(
         &self,
         ctx: &RenderContext<'_>,
@@ -384,13 +451,13 @@ impl Integrator for Whitted {
         rng: &mut Rng,
         stats: &mut RenderStats,
     ) -> Vec3 {
-        self.trace(ctx, ray, 0, rng, stats)
+        self.li_reference(ctx, ray, rng, stats)
     }
 
-    /// Camera rays as one coherent batch, then all their shadow rays as
-    /// another; specular branches continue ray by ray. Each sample draws from
-    /// its own stream in the order [`li`](Integrator::li) does, so the values
-    /// are the same.
+    /// Camera rays as one coherent packet, then all their shadow rays as one
+    /// batch; specular branches continue sample by sample. The steps are the
+    /// reference's, and each sample draws from its own stream in the order
+    /// [`li_reference`](Whitted::li_reference) does, so the values are the same.
     fn li_batch(
         &self,
         ctx: &RenderContext<'_>,
@@ -400,81 +467,65 @@ impl Integrator for Whitted {
         out: &mut [Vec3],
     ) {
         let n = rays.len().min(rngs.len()).min(out.len());
+        // ---- Camera rays, one coherent packet
         let mut hits = vec![None; n];
         stats.rays += n as u64;
         ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
-        // Stage by stage over the batch (shade all hits, sample all lights,
-        // evaluate all BSDFs): each loop body is short enough for the CPU to
-        // overlap the square-root and division chains of neighbouring samples.
-        let mut lit = Vec::with_capacity(n);
-        let mut pending = Vec::new();
-        for i in 0..n {
-            let Some(hit) = hits[i] else {
-                out[i] = self.miss(ctx, &rays[i], 0);
-                continue;
-            };
-            let surf = surface_at(ctx.scene, &rays[i], &hit);
-            if back_of_triangle(ctx.scene, &hit, &surf.si) {
-                if !ctx.scene.backface_culling {
-                    stats.camera_back_faces += 1;
-                } else {
-                    // BackfaceCulling: this camera ray continues alone.
-                    let next = past(&rays[i], &surf.si, ctx.scene.shadow_ray_epsilon);
-                    out[i] = self.trace(ctx, &next, 0, &mut rngs[i], stats);
-                    continue;
+        // ---- Misses and decals end here; emission and ambient at the others
+        let mut vertices = Vec::with_capacity(n);
+        for (i, hit) in hits.into_iter().enumerate() {
+            match self.reach(ctx, Branch::camera(rays[i]), hit, stats) {
+                Reached::End(l) => out[i] = l,
+                Reached::Vertex(v) => {
+                    out[i] = local_light(ctx, &v.surf);
+                    vertices.push((i, v));
                 }
             }
-            if let Some(c) = surf.replace_all {
-                out[i] = c;
-                continue;
-            }
-            out[i] = local_light(ctx, &surf);
-            if surf.bsdf.has_smooth() {
-                lit.push(LitPoint::of(i, &surf));
-            }
-            if self.has_work_to_finish(ctx, &surf, 0) {
-                pending.push((i, hit, surf));
-            }
         }
-        let mut light_samples = Vec::with_capacity(lit.len());
-        for (k, point) in lit.iter().enumerate() {
-            sample_lights(ctx, point, &mut rngs[point.sample], |ls| {
-                light_samples.push((k, ls))
-            });
-        }
-        let (mut shadow_rays, mut queued) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        for (k, ls) in &light_samples {
-            let point = &lit[*k];
-            let i = point.sample;
-            if let Some((shadow, c)) = light_contribution(ctx, point, ls, rays[i].time) {
-                shadow_rays.push(shadow);
-                queued.push((i, c));
-            }
-        }
-        let mut blocked = vec![false; shadow_rays.len()];
-        stats.rays += shadow_rays.len() as u64;
-        ctx.accel.occluded_batch(&shadow_rays, &mut blocked, true);
-        for (&(i, c), &b) in queued.iter().zip(&blocked) {
-            if !b {
-                out[i] += c;
-            }
-        }
-        for (i, hit, surf) in &pending {
-            let i = *i;
+        // ---- One sample of every light, all shadow rays in one batch
+        shade_direct_batch(ctx, &vertices, rngs, stats, out);
+        // ---- Beer's law and the branches, each sample's tree alone
+        for (i, v) in &vertices {
+            let rng = &mut rngs[*i];
             let mut tree = RayTree::default();
-            let rng = &mut rngs[i];
-            let l = self.finish(
-                ctx,
-                &rays[i],
-                hit,
-                surf,
-                out[i],
-                0,
-                Vec3::ONE,
-                rng,
-                &mut tree,
-            );
-            out[i] = l + self.trace_tree(ctx, &mut tree, rng, stats);
+            let l = self.finish(ctx, v, out[*i], rng, &mut tree);
+            out[*i] = l + self.trace_tree(ctx, &mut tree, rng, stats);
+        }
+    }
+}
+
+/// [`shade_direct`] at every vertex `(sample, vertex)` of a batch, adding
+/// each unoccluded light sample to `out[sample]` (in light order, as the
+/// reference adds them), with all the shadow rays traced as one batch.
+fn shade_direct_batch(
+    ctx: &RenderContext<'_>,
+    vertices: &[(usize, Vertex<'_>)],
+    rngs: &mut [Rng],
+    stats: &mut RenderStats,
+    out: &mut [Vec3],
+) {
+    // Stage by stage over the batch (sample all lights, evaluate all BSDFs):
+    // each loop body is short enough for the CPU to overlap the square-root
+    // and division chains of neighbouring samples.
+    let mut samples = Vec::with_capacity(vertices.len());
+    for (k, (i, v)) in vertices.iter().enumerate() {
+        sample_lights(ctx, &v.surf, &mut rngs[*i], |ls| samples.push((k, ls)));
+    }
+    let mut shadow_rays = Vec::with_capacity(samples.len());
+    let mut queued = Vec::with_capacity(samples.len());
+    for (k, ls) in &samples {
+        let (i, v) = &vertices[*k];
+        if let Some((shadow, c)) = light_contribution(&v.surf, ls) {
+            shadow_rays.push(shadow);
+            queued.push((*i, c));
+        }
+    }
+    let mut blocked = vec![false; shadow_rays.len()];
+    stats.rays += shadow_rays.len() as u64;
+    ctx.accel.occluded_batch(&shadow_rays, &mut blocked, true);
+    for (&(i, c), &b) in queued.iter().zip(&blocked) {
+        if !b {
+            out[i] += c;
         }
     }
 }
