@@ -5,9 +5,9 @@
 //! camera sample's ray tree from the per-vertex steps below (`reach`, which
 //! ends at a miss (`on_miss`) or a decal; `local_light`; `shade_direct`;
 //! `finish`, with Beer's law and `spawn_branches`); the batch renders run
-//! ([`li_batch`](Integrator::li_batch)) composes the same steps stage by
-//! stage over many samples and is tested against it sample by sample
-//! (`tests/whitted_batch.rs`).
+//! ([`li_batch`](Integrator::li_batch)) composes the same steps over many
+//! samples, tracing their camera rays and their shadow rays as batches, and is
+//! tested against it sample by sample (`tests/whitted_batch.rs`).
 //!
 //! At each hit, with `wo` towards the ray origin:
 //!
@@ -117,20 +117,18 @@ impl Whitted {
     ) -> Vec3 {
         // ---- Intersect; a miss or a `replace_all` decal ends the branch
         let hit = intersect(ctx, &b.ray, b.depth, stats);
-        let v = match self.reach(ctx, b, hit, stats) {
-            Reached::End(l) => return l,
-            Reached::Vertex(v) => v,
-        };
-        // ---- Emission and the ambient term
-        let mut l = local_light(ctx, &v.surf);
-        // ---- One sample of every light, unless shadowed
-        shade_direct(ctx, &v.surf, rng, |shadow, c| {
-            if !occluded(ctx, &shadow, stats) {
-                l += c;
-            }
-        });
-        // ---- Beer's law, then the mirror, dielectric and conductor branches
-        self.finish(ctx, &v, l, rng, tree)
+        self.reach(ctx, b, hit, stats, |v, stats| {
+            // ---- Emission and the ambient term
+            let mut l = local_light(ctx, v.surf);
+            // ---- One sample of every light, unless shadowed
+            shade_direct(ctx, v.surf, rng, |shadow, c| {
+                if !occluded(ctx, &shadow, stats) {
+                    l += c;
+                }
+            });
+            // ---- Beer's law, then the mirror, dielectric and conductor branches
+            self.finish(ctx, v, rng, tree) * l
+        })
     }
 }
 
@@ -160,21 +158,11 @@ impl Branch {
 }
 
 /// A hit to shade.
-struct Vertex<'a> {
+struct Vertex<'s, 'a> {
     /// The branch that reached it (a camera ray continued past culled back faces).
     branch: Branch,
     hit: Hit,
-    surf: Surface<'a>,
-}
-
-/// What a branch's ray found.
-#[allow(clippy::large_enum_variant)] // a short-lived value on the stack, never stored
-enum Reached<'a> {
-    /// Nothing to shade: the radiance the branch ends with (throughput
-    /// included), from a miss or a `replace_all` decal.
-    End(Vec3),
-    /// A surface to shade.
-    Vertex(Vertex<'a>),
+    surf: &'s Surface<'a>,
 }
 
 /// The first hit of `ray` (camera rays, `depth` 0, as coherent rays); counts the ray.
@@ -199,57 +187,67 @@ fn occluded(ctx: &RenderContext<'_>, ray: &Ray, stats: &mut RenderStats) -> bool
 }
 
 impl Whitted {
-    /// What branch `b` found, given `hit`, the first hit of its ray. A camera
-    /// ray that meets the back of a triangle passes through it when the scene
-    /// culls back faces (tracing on, at most [`MAX_CULLED_FACES`] times), and
-    /// is counted in `camera_back_faces` when it does not. A miss sees
-    /// [`on_miss`](Self::on_miss); a `replace_all` decal gives its colour.
+    /// The radiance branch `b` brings (its throughput included), given `hit`,
+    /// the first hit of its ray: [`on_miss`](Self::on_miss) for a miss, the
+    /// colour of a `replace_all` decal, else what `shade` makes of the vertex.
+    /// A camera ray that meets the back of a triangle passes through it when
+    /// the scene culls back faces (tracing on, at most [`MAX_CULLED_FACES`]
+    /// times), and is counted in `camera_back_faces` when it does not.
+    ///
+    /// `shade` sees the surface where it was built: a surface is a few hundred
+    /// bytes, and moving it into a returned value or a batch's list (copied
+    /// just after being written) made the batch 7–10 % slower on
+    /// `cornellbox_area`.
+    #[inline(always)]
     fn reach<'a>(
         &self,
         ctx: &RenderContext<'a>,
         mut b: Branch,
         mut hit: Option<Hit>,
         stats: &mut RenderStats,
-    ) -> Reached<'a> {
+        shade: impl FnOnce(&Vertex<'_, 'a>, &mut RenderStats) -> Vec3,
+    ) -> Vec3 {
         let mut skipped = 0;
-        let (hit, surf) = loop {
+        loop {
             let Some(h) = hit else {
-                return Reached::End(b.throughput * self.on_miss(ctx, &b.ray, b.depth));
+                return b.throughput * self.on_miss(ctx, &b.ray, b.depth);
             };
             let surf = surface_at(ctx.scene, &b.ray, &h);
-            if b.depth == 0 && back_of_triangle(ctx.scene, &h, &surf.si) {
+            let si = &surf.si;
+            if b.depth == 0 && back_of_triangle(ctx.scene, &h, si) {
                 if !ctx.scene.backface_culling {
                     stats.camera_back_faces += 1;
                 } else if skipped < MAX_CULLED_FACES {
                     // The camera ray passes through.
-                    b.ray = past(&b.ray, &surf.si, ctx.scene.shadow_ray_epsilon);
+                    b.ray = past(&b.ray, si, ctx.scene.shadow_ray_epsilon);
                     skipped += 1;
                     hit = intersect(ctx, &b.ray, b.depth, stats);
                     continue;
                 }
             }
-            break (h, surf);
-        };
-        match surf.replace_all {
-            Some(c) => Reached::End(b.throughput * c),
-            None => Reached::Vertex(Vertex {
-                branch: b,
-                hit,
-                surf,
-            }),
+            return match surf.replace_all {
+                Some(c) => b.throughput * c,
+                None => {
+                    let v = Vertex {
+                        branch: b,
+                        hit: h,
+                        surf: &surf,
+                    };
+                    shade(&v, stats)
+                }
+            };
         }
     }
 
-    /// The throughput of `v` × the radiance `l` gathered at its hit (emission,
-    /// ambient and direct light), attenuated by Beer's law for a ray that
-    /// travelled inside a dielectric; below `MaxRecursionDepth`, pushes the
-    /// specular branches onto `tree` with their share of the throughput
-    /// (absorption included, since it scales everything the branches bring too).
+    /// What multiplies the radiance gathered at `v` (emission, ambient and
+    /// direct light) and everything its branches bring: its branch's
+    /// throughput, attenuated by Beer's law for a ray that travelled inside a
+    /// dielectric. Below `MaxRecursionDepth`, pushes the specular branches onto
+    /// `tree` with their share of it.
     fn finish(
         &self,
         ctx: &RenderContext<'_>,
-        v: &Vertex<'_>,
-        l: Vec3,
+        v: &Vertex<'_, '_>,
         rng: &mut Rng,
         tree: &mut RayTree,
     ) -> Vec3 {
@@ -259,9 +257,19 @@ impl Whitted {
             throughput *= t;
         }
         if b.depth < ctx.scene.max_recursion_depth {
-            spawn_branches(&v.surf, b.depth, throughput, rng, tree);
+            spawn_branches(v.surf, b.depth, throughput, rng, tree);
         }
-        throughput * l
+        throughput
+    }
+
+    /// False when [`finish`](Self::finish) would leave the vertex's radiance
+    /// unchanged and push no branch (nothing absorbed, no specular lobe or no
+    /// depth left). For a camera vertex, whose sample draws nothing after it,
+    /// it may then be skipped.
+    fn has_work_to_finish(&self, ctx: &RenderContext<'_>, v: &Vertex<'_, '_>) -> bool {
+        let branches =
+            v.branch.depth < ctx.scene.max_recursion_depth && v.surf.bsdf.specular.is_some();
+        branches || v.surf.absorbs()
     }
 
     /// Radiance of a ray that left the scene after `depth` bounces (before
@@ -439,7 +447,7 @@ pub fn background_uv(tex: &Texture, screen: Vec2) -> Vec2 {
 }
 
 // ---------------------------------------------------------------------------
-// The batch renders run: the same steps, stage by stage over many samples
+// The batch renders run: the same steps over many samples
 // ---------------------------------------------------------------------------
 
 impl Integrator for Whitted {
@@ -471,61 +479,56 @@ impl Integrator for Whitted {
         let mut hits = vec![None; n];
         stats.rays += n as u64;
         ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
-        // ---- Misses and decals end here; emission and ambient at the others
-        let mut vertices = Vec::with_capacity(n);
+        // ---- Each hit as the reference shades it, its shadow rays queued
+        let mut shadows = ShadowQueue::default();
+        let mut trees = Vec::with_capacity(n);
         for (i, hit) in hits.into_iter().enumerate() {
-            match self.reach(ctx, Branch::camera(rays[i]), hit, stats) {
-                Reached::End(l) => out[i] = l,
-                Reached::Vertex(v) => {
-                    out[i] = local_light(ctx, &v.surf);
-                    vertices.push((i, v));
+            let rng = &mut rngs[i];
+            out[i] = self.reach(ctx, Branch::camera(rays[i]), hit, stats, |v, _| {
+                shade_direct(ctx, v.surf, rng, |ray, c| shadows.push(i, ray, c));
+                if self.has_work_to_finish(ctx, v) {
+                    let mut tree = RayTree::default();
+                    let throughput = self.finish(ctx, v, rng, &mut tree);
+                    trees.push((i, throughput, tree));
                 }
-            }
+                local_light(ctx, v.surf)
+            });
         }
-        // ---- One sample of every light, all shadow rays in one batch
-        shade_direct_batch(ctx, &vertices, rngs, stats, out);
-        // ---- Beer's law and the branches, each sample's tree alone
-        for (i, v) in &vertices {
-            let rng = &mut rngs[*i];
-            let mut tree = RayTree::default();
-            let l = self.finish(ctx, v, out[*i], rng, &mut tree);
-            out[*i] = l + self.trace_tree(ctx, &mut tree, rng, stats);
+        // ---- All shadow rays in one batch
+        shadows.trace(ctx, stats, out);
+        // ---- Each sample's tree of specular branches
+        for (i, throughput, mut tree) in trees {
+            out[i] = throughput * out[i] + self.trace_tree(ctx, &mut tree, &mut rngs[i], stats);
         }
     }
 }
 
-/// [`shade_direct`] at every vertex `(sample, vertex)` of a batch, adding
-/// each unoccluded light sample to `out[sample]` (in light order, as the
-/// reference adds them), with all the shadow rays traced as one batch.
-fn shade_direct_batch(
-    ctx: &RenderContext<'_>,
-    vertices: &[(usize, Vertex<'_>)],
-    rngs: &mut [Rng],
-    stats: &mut RenderStats,
-    out: &mut [Vec3],
-) {
-    // Stage by stage over the batch (sample all lights, evaluate all BSDFs):
-    // each loop body is short enough for the CPU to overlap the square-root
-    // and division chains of neighbouring samples.
-    let mut samples = Vec::with_capacity(vertices.len());
-    for (k, (i, v)) in vertices.iter().enumerate() {
-        sample_lights(ctx, &v.surf, &mut rngs[*i], |ls| samples.push((k, ls)));
+/// The shadow rays of a batch, each with the sample it belongs to and the
+/// radiance it brings that sample if unoccluded.
+#[derive(Default)]
+struct ShadowQueue {
+    rays: Vec<Ray>,
+    /// `(sample, radiance)`, one per ray.
+    gains: Vec<(usize, Vec3)>,
+}
+
+impl ShadowQueue {
+    fn push(&mut self, sample: usize, ray: Ray, radiance: Vec3) {
+        self.rays.push(ray);
+        self.gains.push((sample, radiance));
     }
-    let mut shadow_rays = Vec::with_capacity(samples.len());
-    let mut queued = Vec::with_capacity(samples.len());
-    for (k, ls) in &samples {
-        let (i, v) = &vertices[*k];
-        if let Some((shadow, c)) = light_contribution(&v.surf, ls) {
-            shadow_rays.push(shadow);
-            queued.push((*i, c));
-        }
-    }
-    let mut blocked = vec![false; shadow_rays.len()];
-    stats.rays += shadow_rays.len() as u64;
-    ctx.accel.occluded_batch(&shadow_rays, &mut blocked, true);
-    for (&(i, c), &b) in queued.iter().zip(&blocked) {
-        if !b {
-            out[i] += c;
+
+    /// Traces every queued ray as one batch and adds each unoccluded one's
+    /// radiance to `out[sample]`, in the order they were queued (per sample,
+    /// the order in which the reference adds them).
+    fn trace(&self, ctx: &RenderContext<'_>, stats: &mut RenderStats, out: &mut [Vec3]) {
+        let mut blocked = vec![false; self.rays.len()];
+        stats.rays += self.rays.len() as u64;
+        ctx.accel.occluded_batch(&self.rays, &mut blocked, true);
+        for (&(i, c), &b) in self.gains.iter().zip(&blocked) {
+            if !b {
+                out[i] += c;
+            }
         }
     }
 }

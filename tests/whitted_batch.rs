@@ -1,0 +1,434 @@
+//! The classic ray tracer's batch (`Whitted::li_batch`, which renders run)
+//! against its one-ray reference (`Whitted::li_reference`), sample by sample:
+//! the same camera rays and per-sample random streams must give the same
+//! radiance, on small hand-built scenes that between them use a mirror, a
+//! dielectric with absorption, a rough conductor, textured (and bumped)
+//! diffuse surfaces, a `replace_all` decal, object lights and point, spot,
+//! directional, area, ambient and environment light, with and without
+//! back-face culling, background textures and secondary backgrounds.
+
+mod common;
+
+use common::hand_built::{add, empty_scene, quad};
+use ember::accel::{self, Backend};
+use ember::camera::{Camera, CameraDesc};
+use ember::geometry::{Ray, Shape, Sphere};
+use ember::integrator::whitted::Whitted;
+use ember::integrator::{Integrator, IntegratorDesc, RenderContext, RenderStats};
+use ember::light::{EnvMapping, LightDesc};
+use ember::material::{Material, MaterialKind};
+use ember::math::Rng;
+use ember::render::scene_lights;
+use ember::scene::Scene;
+use ember::texture::{
+    DecalMode, ImageData, Interpolation, NoiseConversion, Texture, TextureKind, Wrap,
+};
+use glam::{Affine3A, Vec3};
+use std::sync::Arc;
+
+/// Where the camera rays start, and where they look.
+const EYE: Vec3 = Vec3::new(0.3, -4.0, 2.5);
+const LOOK_AT: Vec3 = Vec3::new(0.0, 0.2, 0.5);
+
+/// A classic (Blinn-Phong) material with diffuse `kd`, specular `ks` and ambient 0.1.
+fn plain(kd: f32, ks: f32) -> Material {
+    Material {
+        ambient: Vec3::splat(0.1),
+        diffuse: Vec3::new(kd, 0.8 * kd, 0.6 * kd),
+        specular: Vec3::splat(ks),
+        phong_exponent: 20.0,
+        refraction_index: 1.0,
+        ..Default::default()
+    }
+}
+
+/// The specular materials, one per sphere: mirror, absorbing glass, clear
+/// glass, rough conductor, and a shiny plain surface.
+fn spheres() -> Vec<Material> {
+    vec![
+        Material {
+            kind: MaterialKind::Mirror,
+            mirror: Vec3::new(0.8, 0.7, 0.6),
+            ..plain(0.1, 0.2)
+        },
+        Material {
+            kind: MaterialKind::Dielectric,
+            refraction_index: 1.5,
+            absorption_coefficient: Vec3::new(0.5, 0.2, 0.1),
+            ..plain(0.0, 0.0)
+        },
+        Material {
+            kind: MaterialKind::Dielectric,
+            refraction_index: 1.33,
+            ..plain(0.0, 0.1)
+        },
+        Material {
+            kind: MaterialKind::Conductor,
+            refraction_index: 0.4,
+            absorption_index: 3.0,
+            mirror: Vec3::splat(0.9),
+            roughness: 0.1,
+            ..plain(0.0, 0.3)
+        },
+        plain(0.5, 0.5),
+    ]
+}
+
+fn texture(kind: TextureKind, decal: DecalMode) -> Texture {
+    Texture {
+        kind,
+        decal,
+        normalizer: 1.0,
+        bump_factor: 1.0,
+        degamma: false,
+    }
+}
+
+/// Texture 0: a checkerboard for kd; 1: Perlin bumps; 2: a `replace_all`
+/// checkerboard; 3: a 4 × 2 background image (texel values 0–255).
+fn textures() -> Vec<Texture> {
+    let checker = |black: f32, white: f32, decal| {
+        let kind = TextureKind::Checkerboard {
+            scale: 1.5,
+            offset: 0.0,
+            black: Vec3::splat(black),
+            white: Vec3::new(white, 0.5 * white, 0.2),
+        };
+        texture(kind, decal)
+    };
+    let bumps = TextureKind::Perlin {
+        scale: 4.0,
+        conversion: NoiseConversion::Linear,
+        octaves: 1,
+    };
+    let texels = (0..8)
+        .map(|i| Vec3::new(30.0 * i as f32, 20.0, 200.0))
+        .collect();
+    let image = Arc::new(ImageData {
+        path: "bg.png".into(),
+        width: 4,
+        height: 2,
+        texels,
+        hdr: false,
+    });
+    let background = TextureKind::Image {
+        image,
+        interpolation: Interpolation::Bilinear,
+        wrap: Wrap::Clamp,
+    };
+    let mut background = texture(background, DecalMode::ReplaceBackground);
+    background.normalizer = 255.0;
+    vec![
+        checker(0.1, 0.8, DecalMode::ReplaceKd),
+        texture(bumps, DecalMode::BumpNormal),
+        checker(20.0, 200.0, DecalMode::ReplaceAll),
+        background,
+    ]
+}
+
+/// A textured, bumped floor; a row of spheres with the materials of
+/// [`spheres`]; a `replace_all` wall; a mesh light facing the floor and an
+/// ellipsoid light; point, spot, directional, area and ambient light.
+fn scene(depth: u32) -> Scene {
+    let mut s = empty_scene("whitted-batch.xml", depth);
+    s.background = Vec3::new(40.0, 10.0, 5.0);
+    s.ambient_light = Vec3::splat(15.0);
+    s.shadow_ray_epsilon = 1e-3;
+    s.textures = textures();
+    let floor = [(-4.0, -4.0), (4.0, -4.0), (4.0, 4.0), (-4.0, 4.0)];
+    let floor = quad(floor.map(|(x, y)| Vec3::new(x, y, 0.0)));
+    add(&mut s, floor, Affine3A::IDENTITY, plain(0.7, 0.2), None);
+    s.objects[0].textures = vec![0, 1];
+    for (k, m) in spheres().into_iter().enumerate() {
+        let (x, y) = ((k % 3) as f32 - 1.0, (k / 3) as f32 * 1.2 - 0.4);
+        let sphere = Shape::Sphere(Sphere {
+            center: Vec3::new(1.2 * x, y, 0.55),
+            radius: 0.55,
+        });
+        add(&mut s, sphere, Affine3A::IDENTITY, m, None);
+    }
+    let wall = quad([
+        Vec3::new(-3.0, 2.5, 0.0),
+        Vec3::new(-1.0, 2.5, 0.0),
+        Vec3::new(-1.0, 2.5, 2.0),
+        Vec3::new(-3.0, 2.5, 2.0),
+    ]);
+    add(&mut s, wall, Affine3A::IDENTITY, plain(0.5, 0.0), None);
+    s.objects.last_mut().unwrap().textures = vec![2];
+    add_emitters(&mut s);
+    s.lights = vec![
+        LightDesc::Point {
+            position: Vec3::new(-2.0, 1.0, 2.0),
+            intensity: Vec3::splat(300.0),
+        },
+        LightDesc::Spot {
+            position: Vec3::new(1.0, -2.0, 2.5),
+            direction: Vec3::new(-0.3, 0.6, -1.0),
+            intensity: Vec3::new(600.0, 500.0, 400.0),
+            coverage_deg: 40.0,
+            falloff_deg: 25.0,
+        },
+        LightDesc::Directional {
+            direction: Vec3::new(0.3, 0.2, -1.0),
+            radiance: Vec3::splat(50.0),
+        },
+        LightDesc::Area {
+            center: Vec3::new(-2.0, -2.0, 2.0),
+            edge_u: Vec3::new(1.0, 0.0, 0.0),
+            edge_v: Vec3::new(0.0, 1.0, 0.2),
+            radiance: Vec3::splat(300.0),
+        },
+    ];
+    s
+}
+
+/// A one-sided mesh light facing the floor and an ellipsoid light.
+fn add_emitters(s: &mut Scene) {
+    // Winding normal −z: the mesh light faces the floor.
+    let light = quad([
+        Vec3::new(-0.5, -0.5, 2.5),
+        Vec3::new(-0.5, 0.5, 2.5),
+        Vec3::new(0.5, 0.5, 2.5),
+        Vec3::new(0.5, -0.5, 2.5),
+    ]);
+    let lamp = plain(0.0, 0.0);
+    add(s, light, Affine3A::IDENTITY, lamp, Some(Vec3::splat(400.0)));
+    let ellipsoid = Shape::Sphere(Sphere {
+        center: Vec3::ZERO,
+        radius: 0.2,
+    });
+    let xf = Affine3A::from_translation(Vec3::new(2.0, 1.5, 1.8))
+        * Affine3A::from_scale(Vec3::new(2.0, 0.5, 1.0));
+    add(s, ellipsoid, xf, plain(0.0, 0.0), Some(Vec3::splat(600.0)));
+}
+
+/// A 16 × 8 lat-long sky, brighter towards +y.
+fn sky() -> LightDesc {
+    let texels = (0..128)
+        .map(|i| Vec3::new(20.0, 30.0, 40.0) * (1.0 + (i / 16) as f32 * 0.5))
+        .collect();
+    LightDesc::Environment {
+        image: Arc::new(ImageData {
+            path: "sky.hdr".into(),
+            width: 16,
+            height: 8,
+            texels,
+            hdr: true,
+        }),
+        mapping: EnvMapping::LatLong,
+        scale: 1.0,
+    }
+}
+
+/// The camera the rays come from (for the background texture's screen position).
+fn camera() -> CameraDesc {
+    let gaze = (LOOK_AT - EYE).normalize();
+    let up = (Vec3::Z - gaze * gaze.dot(Vec3::Z)).normalize();
+    CameraDesc {
+        id: "1".into(),
+        position: EYE,
+        gaze,
+        up,
+        near_plane: [-0.45, 0.45, -0.3, 0.3],
+        near_distance: 1.0,
+        width: 16,
+        height: 10,
+        samples: 1,
+        image_name: "t.png".into(),
+        left_handed: false,
+        aperture_size: 0.0,
+        focus_distance: 0.0,
+        tonemap: None,
+        integrator: IntegratorDesc::Classic,
+    }
+}
+
+/// `n` rays from the eye through random points of a window a little larger
+/// than the camera's near plane (so some leave the image, and some the scene).
+fn rays(n: usize) -> Vec<Ray> {
+    let cam = camera();
+    let right = cam.gaze.cross(cam.up);
+    let mut rng = Rng::new(11, 3);
+    (0..n)
+        .map(|_| {
+            let u = rng.next_2d();
+            let (x, y) = (u.x - 0.5, 0.7 * u.y - 0.35);
+            let dir = cam.gaze + right * x + cam.up * y;
+            Ray::new(EYE, dir.normalize())
+        })
+        .collect()
+}
+
+/// The samples' values and counters, traced by the batch and by the reference.
+struct Traced {
+    batch: Vec<Vec3>,
+    reference: Vec<Vec3>,
+    batch_stats: RenderStats,
+    reference_stats: RenderStats,
+}
+
+fn trace_both(scene: &Scene, backend: Backend, whitted: &Whitted, rays: &[Ray]) -> Traced {
+    let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
+    let lights = scene_lights(scene);
+    let ctx = RenderContext {
+        scene,
+        accel: accel.as_ref(),
+        lights: &lights,
+    };
+    let stream = |i: usize| Rng::new(9, i as u64);
+    let mut rngs: Vec<Rng> = (0..rays.len()).map(stream).collect();
+    let mut batch = vec![Vec3::ZERO; rays.len()];
+    let mut batch_stats = RenderStats::default();
+    whitted.li_batch(&ctx, rays, &mut rngs, &mut batch_stats, &mut batch);
+    let mut reference_stats = RenderStats::default();
+    let reference = rays
+        .iter()
+        .enumerate()
+        .map(|(i, ray)| whitted.li_reference(&ctx, ray, &mut stream(i), &mut reference_stats))
+        .collect();
+    Traced {
+        batch,
+        reference,
+        batch_stats,
+        reference_stats,
+    }
+}
+
+/// Checks the batch against the reference on `scene` traced by `whitted`;
+/// returns the traced values for the caller's checks of what they show.
+fn batch_equals_reference(
+    name: &str,
+    scene: &Scene,
+    whitted: &Whitted,
+    backend: Backend,
+) -> Traced {
+    let t = trace_both(scene, backend, whitted, &rays(150));
+    for (i, (r, b)) in t.reference.iter().zip(&t.batch).enumerate() {
+        // The BVH answers a batch ray by ray: bit-identical. Embree's packet
+        // kernels may round t in the last bits, which refraction and bump
+        // mapping carry on (up to ~1e-4 relative here).
+        let same = match backend {
+            Backend::Embree => {
+                (*r - *b).abs().max_element() <= 1e-3 * r.abs().max_element().max(1.0)
+            }
+            _ => r.to_array().map(f32::to_bits) == b.to_array().map(f32::to_bits),
+        };
+        assert!(
+            same,
+            "{backend} {name} sample {i}: reference {r} vs batch {b}"
+        );
+    }
+    if backend != Backend::Embree {
+        let (b, r) = (&t.batch_stats, &t.reference_stats);
+        assert_eq!(b.rays, r.rays, "{name}: rays traced");
+        assert_eq!(b.camera_back_faces, r.camera_back_faces, "{name}");
+    }
+    t
+}
+
+/// A quad in front of the eye whose back the camera sees (winding normal +y,
+/// away from the eye).
+fn add_back_facing_quad(s: &mut Scene) {
+    let q = quad([
+        Vec3::new(-0.4, -3.0, 2.0),
+        Vec3::new(-0.4, -3.0, 2.4),
+        Vec3::new(0.1, -3.0, 2.4),
+        Vec3::new(0.1, -3.0, 2.0),
+    ]);
+    add(s, q, Affine3A::IDENTITY, plain(0.4, 0.0), None);
+}
+
+/// The scenes and tracers the tests run: name, scene, tracer.
+fn cases() -> Vec<(&'static str, Scene, Whitted)> {
+    let mut cases = vec![("depth 6", scene(6), Whitted::new(None))];
+    let mut textured = Whitted::new(Some(Camera::new(&camera()).unwrap()));
+    textured.secondary_background = true;
+    let mut bg = scene(4);
+    bg.background_texture = Some(3);
+    cases.push(("background texture, secondary background", bg, textured));
+    let mut env = scene(3);
+    env.lights.push(sky());
+    cases.push(("environment", env, Whitted::new(None)));
+    // Beyond EXACT_DEPTH, negligible branches are pruned.
+    cases.push(("depth 12", scene(12), Whitted::new(None)));
+    cases.push(("no bounce", scene(0), Whitted::new(None)));
+    for culling in [false, true] {
+        let mut s = scene(5);
+        s.backface_culling = culling;
+        add_back_facing_quad(&mut s);
+        let name = if culling { "culled" } else { "back faces" };
+        cases.push((name, s, Whitted::new(None)));
+    }
+    cases
+}
+
+#[test]
+fn batch_equals_the_reference_sample_by_sample() {
+    for (name, s, w) in cases() {
+        let t = batch_equals_reference(name, &s, &w, Backend::Bvh);
+        // Most samples see light, and some see the background.
+        let lit = t.reference.iter().filter(|l| l.max_element() > 1.0).count();
+        assert!(lit > 100, "{name}: only {lit} of 150 samples carry light");
+        if name == "back faces" {
+            assert!(t.reference_stats.camera_back_faces > 0, "{name}");
+        }
+    }
+}
+
+/// The reference's values for `rays(150)` on `scene` (BVH).
+fn reference(scene: &Scene, whitted: &Whitted) -> Vec<Vec3> {
+    trace_both(scene, Backend::Bvh, whitted, &rays(150)).reference
+}
+
+/// How many samples differ between two runs.
+fn changed(a: &[Vec3], b: &[Vec3]) -> usize {
+    a.iter().zip(b).filter(|(x, y)| x != y).count()
+}
+
+/// The cases exercise what they claim: turning one feature off changes
+/// several samples.
+#[test]
+fn the_cases_exercise_their_features() {
+    let plain = Whitted::new(Some(Camera::new(&camera()).unwrap()));
+    let mut secondary = plain.clone();
+    secondary.secondary_background = true;
+    let base = reference(&scene(4), &plain);
+    let mut bg = scene(4);
+    bg.background_texture = Some(3);
+    let mut env = scene(4);
+    env.lights.push(sky());
+    let mut culled = scene(5);
+    add_back_facing_quad(&mut culled);
+    let seen = reference(&culled, &plain);
+    culled.backface_culling = true;
+    let counts = [
+        (
+            "background texture",
+            changed(&base, &reference(&bg, &plain)),
+        ),
+        (
+            "secondary background",
+            changed(&base, &reference(&scene(4), &secondary)),
+        ),
+        ("environment", changed(&base, &reference(&env, &plain))),
+        (
+            "depth",
+            changed(
+                &reference(&scene(6), &plain),
+                &reference(&scene(12), &plain),
+            ),
+        ),
+        ("culling", changed(&seen, &reference(&culled, &plain))),
+    ];
+    for (feature, n) in counts {
+        assert!(n >= 3, "{feature} changes only {n} samples");
+    }
+}
+
+#[cfg(feature = "embree")]
+#[test]
+fn batch_matches_the_reference_on_embree() {
+    for (name, s, w) in cases() {
+        batch_equals_reference(name, &s, &w, Backend::Embree);
+    }
+}
