@@ -244,6 +244,7 @@ impl Whitted {
     /// throughput, attenuated by Beer's law for a ray that travelled inside a
     /// dielectric. Below `MaxRecursionDepth`, pushes the specular branches onto
     /// `tree` with their share of it.
+    #[inline]
     fn finish(
         &self,
         ctx: &RenderContext<'_>,
@@ -418,6 +419,7 @@ fn sample_lights(
 
 /// The shadow ray and the radiance it brings if unoccluded, for light sample
 /// `ls` at `surf`; `None` where the BSDF is zero.
+#[inline]
 fn light_contribution(surf: &Surface<'_>, ls: &LightSample) -> Option<(Ray, Vec3)> {
     let f = surf.bsdf.eval_cos(surf.si.wo, ls.wi);
     if f == Vec3::ZERO {
