@@ -270,11 +270,7 @@ struct Traced {
 fn trace_both(scene: &Scene, backend: Backend, whitted: &Whitted, rays: &[Ray]) -> Traced {
     let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
-    let ctx = RenderContext {
-        scene,
-        accel: accel.as_ref(),
-        lights: &lights,
-    };
+    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
     let stream = |i: usize| Rng::new(9, i as u64);
     let mut rngs: Vec<Rng> = (0..rays.len()).map(stream).collect();
     let mut batch = vec![Vec3::ZERO; rays.len()];
