@@ -11,20 +11,18 @@
 
 mod common;
 
-use common::hand_built::{add, empty_scene, quad};
+use common::hand_built::{add, add_emitters, empty_scene, local_lights, quad, sky};
 use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
 use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
 use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
-use ember::light::{EnvMapping, LightDesc};
+use ember::light::LightDesc;
 use ember::material::{Material, MaterialKind};
 use ember::math::Rng;
 use ember::render::scene_lights;
 use ember::scene::Scene;
-use ember::texture::ImageData;
 use glam::{Affine3A, Vec3};
-use std::sync::Arc;
 
 fn brdf(kind: BrdfKind, exponent: f32, normalized: bool) -> Option<BrdfParams> {
     Some(BrdfParams {
@@ -80,24 +78,6 @@ fn materials() -> Vec<Material> {
     m
 }
 
-/// A 16 × 8 lat-long sky, brighter towards +y, so importance sampling matters.
-fn sky() -> LightDesc {
-    let texels = (0..128)
-        .map(|i| Vec3::new(0.2, 0.3, 0.4) * (1.0 + (i / 16) as f32 * 0.5))
-        .collect();
-    LightDesc::Environment {
-        image: Arc::new(ImageData {
-            path: "sky.hdr".into(),
-            width: 16,
-            height: 8,
-            texels,
-            hdr: true,
-        }),
-        mapping: EnvMapping::LatLong,
-        scale: 1.0,
-    }
-}
-
 /// A floor, one sphere per material after the first, a one-sided mesh light, an
 /// ellipsoid light, and a point, spot, directional, area and environment light.
 fn scene() -> Scene {
@@ -115,57 +95,9 @@ fn scene() -> Scene {
         });
         add(&mut s, sphere, Affine3A::IDENTITY, m, None);
     }
-    // Winding normal −z: the mesh light faces the floor.
-    let light = quad([
-        Vec3::new(-0.5, -0.5, 2.5),
-        Vec3::new(-0.5, 0.5, 2.5),
-        Vec3::new(0.5, 0.5, 2.5),
-        Vec3::new(0.5, -0.5, 2.5),
-    ]);
-    add(
-        &mut s,
-        light,
-        Affine3A::IDENTITY,
-        plain(0.0, 0.0, None),
-        Some(Vec3::splat(4.0)),
-    );
-    let ellipsoid = Shape::Sphere(Sphere {
-        center: Vec3::ZERO,
-        radius: 0.2,
-    });
-    let xf = Affine3A::from_translation(Vec3::new(2.0, 1.5, 1.8))
-        * Affine3A::from_scale(Vec3::new(2.0, 0.5, 1.0));
-    add(
-        &mut s,
-        ellipsoid,
-        xf,
-        plain(0.0, 0.0, None),
-        Some(Vec3::splat(6.0)),
-    );
-    s.lights = vec![
-        LightDesc::Point {
-            position: Vec3::new(-2.0, 1.0, 2.0),
-            intensity: Vec3::splat(3.0),
-        },
-        LightDesc::Spot {
-            position: Vec3::new(1.0, -2.0, 2.5),
-            direction: Vec3::new(-0.3, 0.6, -1.0),
-            intensity: Vec3::new(6.0, 5.0, 4.0),
-            coverage_deg: 40.0,
-            falloff_deg: 25.0,
-        },
-        LightDesc::Directional {
-            direction: Vec3::new(0.3, 0.2, -1.0),
-            radiance: Vec3::splat(0.5),
-        },
-        LightDesc::Area {
-            center: Vec3::new(-2.0, -2.0, 2.0),
-            edge_u: Vec3::new(1.0, 0.0, 0.0),
-            edge_v: Vec3::new(0.0, 1.0, 0.2),
-            radiance: Vec3::splat(3.0),
-        },
-        sky(),
-    ];
+    add_emitters(&mut s, plain(0.0, 0.0, None), 1.0);
+    s.lights = local_lights(1.0);
+    s.lights.push(sky(1.0));
     s
 }
 

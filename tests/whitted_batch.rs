@@ -9,13 +9,12 @@
 
 mod common;
 
-use common::hand_built::{add, empty_scene, quad};
+use common::hand_built::{add, add_emitters, empty_scene, local_lights, quad, sky};
 use ember::accel::{self, Backend};
 use ember::camera::{Camera, CameraDesc};
 use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::whitted::Whitted;
 use ember::integrator::{Integrator, IntegratorDesc, RenderContext, RenderStats};
-use ember::light::{EnvMapping, LightDesc};
 use ember::material::{Material, MaterialKind};
 use ember::math::Rng;
 use ember::render::scene_lights;
@@ -155,69 +154,9 @@ fn scene(depth: u32) -> Scene {
     ]);
     add(&mut s, wall, Affine3A::IDENTITY, plain(0.5, 0.0), None);
     s.objects.last_mut().unwrap().textures = vec![2];
-    add_emitters(&mut s);
-    s.lights = vec![
-        LightDesc::Point {
-            position: Vec3::new(-2.0, 1.0, 2.0),
-            intensity: Vec3::splat(300.0),
-        },
-        LightDesc::Spot {
-            position: Vec3::new(1.0, -2.0, 2.5),
-            direction: Vec3::new(-0.3, 0.6, -1.0),
-            intensity: Vec3::new(600.0, 500.0, 400.0),
-            coverage_deg: 40.0,
-            falloff_deg: 25.0,
-        },
-        LightDesc::Directional {
-            direction: Vec3::new(0.3, 0.2, -1.0),
-            radiance: Vec3::splat(50.0),
-        },
-        LightDesc::Area {
-            center: Vec3::new(-2.0, -2.0, 2.0),
-            edge_u: Vec3::new(1.0, 0.0, 0.0),
-            edge_v: Vec3::new(0.0, 1.0, 0.2),
-            radiance: Vec3::splat(300.0),
-        },
-    ];
+    add_emitters(&mut s, plain(0.0, 0.0), 100.0);
+    s.lights = local_lights(100.0);
     s
-}
-
-/// A one-sided mesh light facing the floor and an ellipsoid light.
-fn add_emitters(s: &mut Scene) {
-    // Winding normal −z: the mesh light faces the floor.
-    let light = quad([
-        Vec3::new(-0.5, -0.5, 2.5),
-        Vec3::new(-0.5, 0.5, 2.5),
-        Vec3::new(0.5, 0.5, 2.5),
-        Vec3::new(0.5, -0.5, 2.5),
-    ]);
-    let lamp = plain(0.0, 0.0);
-    add(s, light, Affine3A::IDENTITY, lamp, Some(Vec3::splat(400.0)));
-    let ellipsoid = Shape::Sphere(Sphere {
-        center: Vec3::ZERO,
-        radius: 0.2,
-    });
-    let xf = Affine3A::from_translation(Vec3::new(2.0, 1.5, 1.8))
-        * Affine3A::from_scale(Vec3::new(2.0, 0.5, 1.0));
-    add(s, ellipsoid, xf, plain(0.0, 0.0), Some(Vec3::splat(600.0)));
-}
-
-/// A 16 × 8 lat-long sky, brighter towards +y.
-fn sky() -> LightDesc {
-    let texels = (0..128)
-        .map(|i| Vec3::new(20.0, 30.0, 40.0) * (1.0 + (i / 16) as f32 * 0.5))
-        .collect();
-    LightDesc::Environment {
-        image: Arc::new(ImageData {
-            path: "sky.hdr".into(),
-            width: 16,
-            height: 8,
-            texels,
-            hdr: true,
-        }),
-        mapping: EnvMapping::LatLong,
-        scale: 1.0,
-    }
 }
 
 /// The camera the rays come from (for the background texture's screen position).
@@ -343,7 +282,7 @@ fn cases() -> Vec<(&'static str, Scene, Whitted)> {
     bg.background_texture = Some(3);
     cases.push(("background texture, secondary background", bg, textured));
     let mut env = scene(3);
-    env.lights.push(sky());
+    env.lights.push(sky(100.0));
     cases.push(("environment", env, Whitted::new(None)));
     // Beyond EXACT_DEPTH, negligible branches are pruned.
     cases.push(("depth 12", scene(12), Whitted::new(None)));
@@ -392,7 +331,7 @@ fn the_cases_exercise_their_features() {
     let mut bg = scene(4);
     bg.background_texture = Some(3);
     let mut env = scene(4);
-    env.lights.push(sky());
+    env.lights.push(sky(100.0));
     let mut culled = scene(5);
     add_back_facing_quad(&mut culled);
     let seen = reference(&culled, &plain);
