@@ -96,7 +96,7 @@ impl Wave {
         let mut shadow = ShadowQueue::default();
         let simd_on = !ctx.fast.is_empty();
         let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
-        let mut bailed: Vec<u8> = Vec::with_capacity(WAVE);
+        let mut bailed: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut step = 0u32;
         while self.live_count > 0 {
             let live = &self.live[..self.live_count];
@@ -135,9 +135,8 @@ impl Wave {
                 );
                 stats.simd_vertices += (candidates.len() - bailed.len()) as u64;
             }
-            for &i in &bailed {
-                let k = live.iter().position(|&j| j == i).unwrap_or(0);
-                let i = i as usize;
+            for &(i, k) in &bailed {
+                let (i, k) = (i as usize, k as usize);
                 let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
                 vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
             }

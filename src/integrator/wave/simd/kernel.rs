@@ -168,10 +168,11 @@ struct SurfaceLanes {
     p: V3s,
     /// Unit geometric normal, flipped to the side of `wo` (also the shading normal).
     n: V3s,
-    wo: V3s,
     /// The shading frame's tangents (`Frame::from_normal(n)`).
     fs: V3s,
     ft: V3s,
+    /// The direction towards the ray's origin, `wo`, in that frame (`lo.z = wo·n`).
+    lo: V3s,
     front_face: Mask,
 }
 
@@ -212,12 +213,17 @@ fn surface(v: &VertexLanes) -> SurfaceLanes {
     let front_face = wo.dot(n).ge(F32s::splat(0.0));
     let n = front_face.select3(n, -n);
     let (fs, ft) = frame(n);
+    let lo = V3s {
+        x: wo.dot(fs),
+        y: wo.dot(ft),
+        z: wo.dot(n),
+    };
     SurfaceLanes {
         p,
         n,
-        wo,
         fs,
         ft,
+        lo,
         front_face,
     }
 }
@@ -455,14 +461,14 @@ fn continue_path(
     let _uc = v.rng.next_f32(continues);
     let ux = v.rng.next_f32(continues);
     let uy = v.rng.next_f32(continues);
-    let cos_o = s.wo.dot(s.n);
+    let cos_o = s.lo.z;
     let uniform = uniform_hemisphere(ux, uy);
     let cosine = cosine_hemisphere(ux, uy);
     let mut local = v.cosine.select3(cosine, uniform);
     let mut sampled = Mask::splat(true);
     let scalar = continues & v.brdf & v.has_smooth & cos_o.gt(zero);
     if scalar.any() {
-        let lo = to_local(s, s.wo);
+        let lo = s.lo;
         for i in 0..LANES {
             if scalar.0[i] {
                 let u = glam::Vec2::new(ux.0[i], uy.0[i]);
@@ -587,7 +593,7 @@ fn power_heuristic(a: F32s, b: F32s) -> F32s {
 #[inline(always)]
 fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> V3s {
     let zero = F32s::splat(0.0);
-    let above = s.wo.dot(s.n).gt(zero) & wi.dot(s.n).gt(zero) & v.has_smooth;
+    let above = s.lo.z.gt(zero) & wi.dot(s.n).gt(zero) & v.has_smooth;
     above.select3(
         smooth_eval_cos(v, s, to_local(s, wi), fast),
         V3s::splat(0.0),
@@ -599,14 +605,14 @@ fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> V3s
 #[inline(always)]
 fn smooth_eval_cos(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene) -> V3s {
     let zero = F32s::splat(0.0);
-    let co = s.wo.dot(s.n);
+    let co = s.lo.z;
     let above = co.gt(zero) & li.z.gt(zero);
     let value = v.f.scale(li.z);
     let keep = above & value.is_finite();
     let mut out = keep.select3(value.max(V3s::splat(0.0)), V3s::splat(0.0));
     let glossy = v.glossy & v.active;
     if glossy.any() {
-        let lo = to_local(s, s.wo);
+        let lo = s.lo;
         for i in 0..LANES {
             if glossy.0[i] {
                 out.set_lane(i, model(fast, v.object[i]).eval_cos(lo.lane(i), li.lane(i)));
@@ -621,7 +627,7 @@ fn smooth_eval_cos(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene)
 #[inline(always)]
 fn bsdf_pdf(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> F32s {
     let zero = F32s::splat(0.0);
-    let (co, ci) = (s.wo.dot(s.n), wi.dot(s.n));
+    let (co, ci) = (s.lo.z, wi.dot(s.n));
     let above = co.gt(zero) & ci.gt(zero);
     above.select(strategy_pdf(v, s, to_local(s, wi), fast), zero)
 }
@@ -637,7 +643,7 @@ fn strategy_pdf(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene) ->
     let mut out = v.cosine.select(cosine, uniform);
     let brdf = v.brdf & v.active;
     if brdf.any() {
-        let lo = to_local(s, s.wo);
+        let lo = s.lo;
         for i in 0..LANES {
             if brdf.0[i] {
                 out.0[i] = model(fast, v.object[i]).pdf_mixture(lo.lane(i), li.lane(i));

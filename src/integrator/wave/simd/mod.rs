@@ -26,7 +26,7 @@ use kernel::{KernelParams, VertexLanes};
 
 /// Shades the paths `candidates` (path index, index of its hit in `hits`), all
 /// hitting objects of `ctx.fast`, one vertex each: their light samples go to
-/// `shadow`; the paths the kernel does not shade are appended to `bailed`.
+/// `shadow`; the candidates the kernel does not shade are appended to `bailed`.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn shade(
     tracer: &PathTracer,
@@ -36,7 +36,7 @@ pub(super) fn shade(
     hits: &[Option<Hit>],
     candidates: &[(u8, u8)],
     shadow: &mut ShadowQueue,
-    bailed: &mut Vec<u8>,
+    bailed: &mut Vec<(u8, u8)>,
 ) {
     let params = KernelParams {
         tracer,
@@ -129,11 +129,11 @@ fn scatter(
     rngs: &mut [Rng],
     chunk: &[(u8, u8)],
     shadow: &mut ShadowQueue,
-    bailed: &mut Vec<u8>,
+    bailed: &mut Vec<(u8, u8)>,
 ) {
-    for (lane, &(i, _)) in chunk.iter().enumerate() {
+    for (lane, &(i, k)) in chunk.iter().enumerate() {
         if !v.active.0[lane] || v.bail.0[lane] {
-            bailed.push(i);
+            bailed.push((i, k));
             continue;
         }
         let path = &mut paths[i as usize];
