@@ -4,7 +4,8 @@
 //! ([`camera_sample`]): its film position is point `i` of an Owen-scrambled
 //! (0,2)-sequence (Sobol dimensions 0 and 1) of the pixel, so every power-of-two
 //! prefix of a pixel's samples is stratified; lens position and shutter time come
-//! from independently scrambled and shuffled sequences; the path draws from its
+//! from independently scrambled and shuffled sequences, drawn only when the camera
+//! has an aperture and an object moves ([`SampledDims`]); the path draws from its
 //! own PCG32 stream `Rng::new(hash(seed, x, y), i)`. Sample 0 of every pixel is
 //! the pixel centre, so a 1-spp render traces rays through pixel centres as the
 //! course asks (whatever the spp, nothing needs to know it in advance). Any range
@@ -359,9 +360,54 @@ fn sub_seed(h: u64, k: u64) -> u32 {
 /// the film offset is point `i` of the pixel's scrambled (0,2)-sequence (point 0
 /// is the centre), lens and time come from independent shuffled sequences.
 pub fn camera_sample(h: u64, i: u32) -> (CameraSample, u64) {
+    camera_sample_of(h, i, SampledDims::ALL)
+}
+
+/// Which of a camera sample's optional dimensions a render uses. The lens and
+/// shutter sequences are independent of the film position and of the path's
+/// stream, so leaving out one nobody reads changes no other number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampledDims {
+    /// The lens position (thin-lens cameras).
+    pub lens: bool,
+    /// The shutter time (scenes with moving objects).
+    pub time: bool,
+}
+
+impl SampledDims {
+    /// Every dimension.
+    pub const ALL: SampledDims = SampledDims {
+        lens: true,
+        time: true,
+    };
+
+    /// What rendering `cam` over `scene` reads: the lens only with an
+    /// aperture, the time only when some object moves.
+    pub fn of(cam: &Camera, scene: &Scene) -> Self {
+        SampledDims {
+            lens: cam.has_lens(),
+            time: scene
+                .objects
+                .iter()
+                .any(|o| o.instance.motion != Vec3::ZERO),
+        }
+    }
+}
+
+/// [`camera_sample`] with only the dimensions `dims` drawn; the others take
+/// [`CameraSample::CENTER`]'s values (lens centre, time 0).
+pub fn camera_sample_of(h: u64, i: u32, dims: SampledDims) -> (CameraSample, u64) {
     let film = sobol::centred_point(i, [sub_seed(h, 0), sub_seed(h, 1)]);
-    let lens = sobol::shuffled_point(i, [sub_seed(h, 2), sub_seed(h, 3), sub_seed(h, 4)]);
-    let time = sobol::shuffled_1d(i, [sub_seed(h, 5), sub_seed(h, 6)]);
+    let lens = if dims.lens {
+        sobol::shuffled_point(i, [sub_seed(h, 2), sub_seed(h, 3), sub_seed(h, 4)])
+    } else {
+        CameraSample::CENTER.lens
+    };
+    let time = if dims.time {
+        sobol::shuffled_1d(i, [sub_seed(h, 5), sub_seed(h, 6)])
+    } else {
+        CameraSample::CENTER.time
+    };
     let path_seed = splitmix64(h ^ 0x5851_F42D_4C95_7F2D);
     (CameraSample { film, lens, time }, path_seed)
 }
@@ -378,6 +424,7 @@ fn render_tile(
     let mut stats = RenderStats::default();
     let mut batch = SampleBatch::default();
     let rect = tile.rect;
+    let dims = SampledDims::of(job.cam, job.ctx.scene);
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
             if stop.load(Ordering::Relaxed) {
@@ -386,7 +433,7 @@ fn render_tile(
             let h = pixel_hash(job.seed, x, y);
             let pixel = Vec2::new(x as f32, y as f32);
             for i in samples.clone() {
-                let (sample, path_seed) = camera_sample(h, i);
+                let (sample, path_seed) = camera_sample_of(h, i, dims);
                 batch.rays.push(job.cam.generate_ray(x, y, &sample));
                 batch.rngs.push(Rng::new(path_seed, i as u64));
                 batch.film.push(pixel + sample.film);

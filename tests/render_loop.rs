@@ -66,6 +66,31 @@ fn empty_scene() -> Scene {
     }
 }
 
+/// [`empty_scene`] plus one sphere that moves by `motion` over the shutter
+/// (never hit: the tests trace against [`NoHits`]).
+fn scene_moving_by(motion: Vec3) -> Scene {
+    use ember::geometry::{Instance, Shape, Sphere};
+    use ember::scene::Object;
+    let mut scene = empty_scene();
+    scene.shapes.push(Shape::Sphere(Sphere {
+        center: Vec3::new(0.0, 0.0, -5.0),
+        radius: 1.0,
+    }));
+    scene.objects.push(Object {
+        name: "Sphere 1".into(),
+        instance: Instance {
+            shape: 0,
+            object_to_world: glam::Affine3A::IDENTITY,
+            motion,
+        },
+        material: 0,
+        textures: vec![],
+        emission: None,
+        flat_shading: false,
+    });
+    scene
+}
+
 fn camera(w: u32, h: u32, spp: u32) -> CameraDesc {
     CameraDesc {
         id: "1".into(),
@@ -120,7 +145,8 @@ fn same_seed_same_image_whatever_the_thread_count() {
 
 #[test]
 fn pixels_average_their_own_samples() {
-    let scene = empty_scene();
+    // A moving object, so that shutter times are drawn.
+    let scene = scene_moving_by(Vec3::X);
     let lights = LightSet::new(&[], &[]);
     let ctx = RenderContext::new(&scene, &NoHits, &lights);
     let cam = camera(8, 4, 64);
@@ -213,4 +239,53 @@ fn invalid_camera_is_an_error_not_a_panic() {
         )
         .is_err()
     );
+}
+
+/// Returns (ray origin x, ray origin y, ray time).
+struct OriginProbe;
+
+impl Integrator for OriginProbe {
+    fn li(&self, _: &RenderContext<'_>, ray: &Ray, _: &mut Rng, stats: &mut RenderStats) -> Vec3 {
+        stats.rays += 1;
+        Vec3::new(ray.origin.x, ray.origin.y, ray.time)
+    }
+}
+
+/// Lens positions and shutter times are drawn exactly when the camera has an
+/// aperture and an object moves (the loop leaves them out otherwise): a thin
+/// lens spreads the ray origins, a moving object spreads the times around 0.5,
+/// and without either every ray leaves the eye at time 0.
+#[test]
+fn lens_and_shutter_are_sampled_when_the_render_reads_them() {
+    let lights = LightSet::new(&[], &[]);
+    let spread = |img: &[Vec3], f: fn(&Vec3) -> f32| {
+        let (lo, hi) = img
+            .iter()
+            .map(f)
+            .fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(v), b.max(v)));
+        (lo, hi, img.iter().map(f).sum::<f32>() / img.len() as f32)
+    };
+    for (aperture, motion) in [(0.0, Vec3::ZERO), (0.5, Vec3::ZERO), (0.0, Vec3::X)] {
+        let scene = scene_moving_by(motion);
+        let ctx = RenderContext::new(&scene, &NoHits, &lights);
+        let mut cam = camera(16, 16, 1); // one lens sample a pixel
+        cam.aperture_size = aperture;
+        cam.focus_distance = 2.0;
+        let img = render_camera(&ctx, &cam, &OriginProbe, &options(1, 3, Filter::Box)).unwrap();
+        let (olo, ohi, _) = spread(&img.pixels, |p| p.x);
+        let (tlo, thi, tmean) = spread(&img.pixels, |p| p.z);
+        if aperture > 0.0 {
+            assert!(ohi - olo > 0.05, "thin lens: origins {olo}..{ohi}");
+        } else {
+            assert_eq!((olo, ohi), (0.0, 0.0), "pinhole: every ray from the eye");
+        }
+        if motion != Vec3::ZERO {
+            assert!(
+                thi > tlo && (tmean - 0.5).abs() < 0.1,
+                "times {tlo}..{thi}, mean {tmean}"
+            );
+        } else {
+            assert_eq!((tlo, thi), (0.0, 0.0), "no motion: time 0");
+        }
+    }
 }

@@ -426,7 +426,13 @@ fn stage_exr(
                 .other
                 .insert(Text::from(EXR_NOTE_ATTRIBUTE), AttributeValue::Text(text));
         }
-        image.write().to_file(tmp).map_err(|e| e.to_string())
+        // Chunks compressed on several threads land in the file in the order
+        // they finish; one thread writes the same bytes every time.
+        image
+            .write()
+            .non_parallel()
+            .to_file(tmp)
+            .map_err(|e| e.to_string())
     })
 }
 
@@ -439,7 +445,7 @@ pub fn write_exr_half(
     height: u32,
     pixels: &[Vec3],
 ) -> Result<(), OutputError> {
-    use exr::prelude::f16;
+    use exr::prelude::{Image, SpecificChannels, WritableImage, f16};
     let half = |x: f32| {
         if x.is_nan() {
             f16::ZERO
@@ -449,11 +455,16 @@ pub fn write_exr_half(
     };
     stage_path(path, |tmp| {
         let w = width as usize;
-        exr::prelude::write_rgb_file(tmp, w, height as usize, |x, y| {
-            let p = pixels[y * w + x];
+        let channels = SpecificChannels::rgb(|exr::math::Vec2(x, y)| {
+            let p: Vec3 = pixels[y * w + x];
             (half(p.x), half(p.y), half(p.z))
-        })
-        .map_err(|e| e.to_string())
+        });
+        // One thread, for reproducible bytes (see `stage_exr`).
+        Image::from_channels((w, height as usize), channels)
+            .write()
+            .non_parallel()
+            .to_file(tmp)
+            .map_err(|e| e.to_string())
     })?
     .commit()
     .map(drop)
@@ -647,6 +658,28 @@ mod tests {
 
     fn files_in(dir: &Path) -> usize {
         fs::read_dir(dir).unwrap().count()
+    }
+
+    /// Every EXR writer gives the same bytes for the same pixels: with
+    /// chunks compressed in parallel, their order in the file varied.
+    #[test]
+    fn exr_bytes_are_reproducible() {
+        let dir = scratch("exr-bytes");
+        let (w, h) = (192u32, 160u32);
+        let mut rng = crate::math::Rng::new(7, 0);
+        let pixels: Vec<Vec3> = (0..w * h)
+            .map(|_| Vec3::new(rng.next_f32(), rng.next_f32() * 9.0, rng.next_f32()))
+            .collect();
+        type Writer = fn(&Path, u32, u32, &[Vec3]) -> Result<(), OutputError>;
+        for (name, write) in [("full", write_exr as Writer), ("half", write_exr_half)] {
+            let path = dir.join(format!("{name}.exr"));
+            write(&path, w, h, &pixels).unwrap();
+            let first = fs::read(&path).unwrap();
+            for _ in 0..4 {
+                write(&path, w, h, &pixels).unwrap();
+                assert!(fs::read(&path).unwrap() == first, "{name}: bytes differ");
+            }
+        }
     }
 
     #[test]
