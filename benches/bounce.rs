@@ -1,0 +1,156 @@
+//! Closest-hit queries for path-tracing bounce rays on Embree, query kind
+//! against query kind: single rays (`rtcIntersect1`, incoherent flag) and
+//! 16-ray packets (`rtcIntersect16`) with the incoherent and the coherent
+//! flag. This is the measurement behind the wave's choice of single rays for
+//! its bounce queue (`integrator::wave`).
+//!
+//! Bounce rays leave each camera ray's hit (8 × 8 pixel tiles, as the wave
+//! sees them) in a uniformly random direction on the side of the surface the camera
+//! ray came from, `t` in `[1e-3, ∞)`: the second segment of a diffuse path. Each figure
+//! is a kind's best of 9 interleaved rounds over all rayon threads
+//! (`RAYON_NUM_THREADS` to choose), in Mrays/s, printed as `bounce scene=…
+//! kind=… mrays_per_s=…`. `cargo bench --bench bounce`; scenes missing from
+//! `../shared` are skipped with a message.
+
+#[path = "../tests/common/shared.rs"]
+mod shared;
+
+#[cfg(feature = "embree")]
+mod run {
+    use ember::accel::embree::{EmbreeAccel, PACKET, RayQuery, Scene};
+    use ember::accel::{Accel, Traversal};
+    use ember::diagnostics::bench::BenchRays;
+    use ember::integrator::surface::surface_at;
+    use ember::math::Rng;
+    use glam::Vec3;
+    use rayon::prelude::*;
+    use std::hint::black_box;
+    use std::time::Instant;
+
+    const RAYS: usize = 200_000;
+    /// Rays per rayon work item.
+    const CHUNK: usize = 256;
+    const ROUNDS: usize = 9;
+    /// Open boxes seen from inside or through their open side. (The 2018
+    /// seed scenes are closed boxes seen from outside: their camera rays stop
+    /// on the outer face of the front wall unless culled.)
+    const SCENES: [(&str, &str); 2] = [
+        ("bench_box", "../bench/cornell-box/cornell_box.xml"),
+        (
+            "glossy_area_sphere",
+            "course-2019/hw6/directLighting/cornellbox_jaroslav_glossy_area_sphere.xml",
+        ),
+    ];
+
+    /// One bounce ray per camera ray that hits.
+    fn bounce_rays(accel: &EmbreeAccel, scene: &ember::scene::Scene) -> Vec<RayQuery> {
+        let primary = BenchRays::new(scene, RAYS, 1);
+        let mut rng = Rng::new(3, 0xB0);
+        primary
+            .camera
+            .iter()
+            .filter_map(|r| {
+                let h = accel.intersect(r)?;
+                let si = surface_at(scene, r, &h).si;
+                // The normal on the side the camera ray arrived from.
+                let n = if si.ng.dot(r.dir) > 0.0 {
+                    -si.ng
+                } else {
+                    si.ng
+                };
+                Some((si.p, n))
+            })
+            .map(|(p, n)| {
+                let z = 1.0 - 2.0 * rng.next_f32();
+                let phi = std::f32::consts::TAU * rng.next_f32();
+                let s = (1.0 - z * z).max(0.0).sqrt();
+                let mut d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+                if d.dot(n) < 0.0 {
+                    d = -d;
+                }
+                RayQuery::new(p.to_array(), d.to_array(), 1e-3, f32::INFINITY, 0.0)
+            })
+            .collect()
+    }
+
+    type Kind<'a> = (&'static str, &'a (dyn Fn(&[RayQuery]) -> usize + Sync));
+
+    /// Per kind: best-of-[`ROUNDS`] Mrays/s over `rays` and the hit fraction.
+    fn timed(rays: &[RayQuery], kinds: &[Kind<'_>]) -> Vec<(f64, f64)> {
+        let run = |count: &(dyn Fn(&[RayQuery]) -> usize + Sync)| {
+            rays.par_chunks(CHUNK).map(count).sum::<usize>()
+        };
+        let fractions: Vec<f64> = kinds
+            .iter()
+            .map(|(_, count)| run(*count) as f64 / rays.len().max(1) as f64)
+            .collect();
+        let mut best = vec![f64::INFINITY; kinds.len()];
+        for _ in 0..ROUNDS {
+            for ((_, count), best) in kinds.iter().zip(&mut best) {
+                let start = Instant::now();
+                black_box(run(*count));
+                *best = best.min(start.elapsed().as_secs_f64());
+            }
+        }
+        best.iter()
+            .zip(fractions)
+            .map(|(t, f)| (rays.len() as f64 / t.max(1e-9) / 1e6, f))
+            .collect()
+    }
+
+    fn single(scene: &Scene, rays: &[RayQuery]) -> usize {
+        rays.iter()
+            .filter(|q| scene.intersect1(q, false).is_some())
+            .count()
+    }
+
+    fn packets(scene: &Scene, rays: &[RayQuery], coherent: bool) -> usize {
+        let mut out = [None; PACKET];
+        rays.chunks(PACKET)
+            .map(|c| {
+                scene.intersect16(c, &mut out, coherent);
+                out[..c.len()].iter().filter(|h| h.is_some()).count()
+            })
+            .sum()
+    }
+
+    pub fn main() {
+        let Some(dir) = super::shared::scenes_root() else {
+            return;
+        };
+        for (name, rel) in SCENES {
+            let Some(path) = super::shared::scene_in(&dir, rel) else {
+                continue;
+            };
+            let scene = match ember::scene::load(&path, &Default::default()) {
+                Ok(l) => l.scene,
+                Err(e) => {
+                    eprintln!("skipping {name}: {} does not load: {e}", path.display());
+                    continue;
+                }
+            };
+            let accel = EmbreeAccel::new(&scene.shapes, &scene.instances(), Traversal::Fast)
+                .expect("Embree builds the scene");
+            let rays = bounce_rays(&accel, &scene);
+            let e = accel.scene();
+            let kinds: [Kind<'_>; 3] = [
+                ("single", &|c| single(e, c)),
+                ("intersect16_incoherent", &|c| packets(e, c, false)),
+                ("intersect16_coherent", &|c| packets(e, c, true)),
+            ];
+            for ((kind, _), (mrays, fraction)) in kinds.iter().zip(timed(&rays, &kinds)) {
+                println!(
+                    "bounce scene={name} rays={} kind={kind} mrays_per_s={mrays:.3} hit={fraction:.3}",
+                    rays.len()
+                );
+            }
+        }
+    }
+}
+
+fn main() {
+    #[cfg(feature = "embree")]
+    run::main();
+    #[cfg(not(feature = "embree"))]
+    eprintln!("bounce bench: built without the `embree` feature; nothing to measure");
+}
