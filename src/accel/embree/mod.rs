@@ -8,8 +8,14 @@
 //!
 //! Scene layout chosen by [`EmbreeAccel::new`]: an instance with the identity
 //! transform and no motion gets its shape's geometry directly in the top-level
-//! scene; every other instance is an Embree instance of its shape's prototype
-//! scene, one prototype per shape shared by all its instances. In the top-level
+//! scene, and so does a still mesh that no other instance uses, with its
+//! vertices moved to world space (one flat BVH instead of a two-level one:
+//! the course's scenes transform most of their meshes once each, and entering
+//! an instance costs more than a small mesh's own triangles). Every other
+//! instance is an Embree instance of its shape's prototype scene, one prototype
+//! per shape shared by all its instances. Hits are the same either way, up to
+//! float rounding: barycentrics and the ray parameter `t` do not change under
+//! an affine map. In the top-level
 //! scene the geometry id of instance `i`'s geometry (direct or instance) is `i`
 //! itself, so `Hit::object` is `instID[0]` when an instance was entered, else
 //! `geomID`, and no lookup table is needed.
@@ -64,7 +70,8 @@ pub struct EmbreeAccel {
     scene: Scene,
     /// Per instance: its shape is a sphere (Embree's u, v mean nothing there).
     is_sphere: Vec<bool>,
-    /// Number of prototype scenes built (one per instanced, non-empty shape).
+    /// Number of prototype scenes built (one per instanced, non-empty shape
+    /// that is not flattened into the top-level scene).
     prototype_count: usize,
 }
 
@@ -87,6 +94,34 @@ fn shape_geometry(device: &Device, shape: &Shape) -> Result<Option<Geometry>, Ac
         Shape::Mesh(m) => Geometry::triangles(device, m).map(Some).map_err(embree_err),
         Shape::Sphere(s) => Geometry::sphere(device, s).map(Some).map_err(embree_err),
     }
+}
+
+/// The world-space geometry of `instance` when it is a still, non-empty mesh
+/// whose moved vertices are all finite; `None` otherwise (it stays an instance:
+/// a scale that overflows is the instance transform's to apply, per ray).
+fn flattened_mesh(
+    device: &Device,
+    shape: &Shape,
+    instance: &Instance,
+) -> Result<Option<Geometry>, AccelError> {
+    let Shape::Mesh(mesh) = shape else {
+        return Ok(None);
+    };
+    if instance.motion != glam::Vec3::ZERO || mesh.indices.is_empty() {
+        return Ok(None);
+    }
+    let xf = instance.object_to_world;
+    let world: Vec<glam::Vec3> = mesh
+        .positions
+        .iter()
+        .map(|&p| xf.transform_point3(p))
+        .collect();
+    if !world.iter().all(|p| p.is_finite()) {
+        return Ok(None);
+    }
+    Geometry::triangles_from(device, &world, &mesh.indices)
+        .map(Some)
+        .map_err(embree_err)
 }
 
 impl EmbreeAccel {
@@ -154,6 +189,10 @@ impl EmbreeAccel {
 
         let mut top = SceneBuilder::new(device, traversal).map_err(embree_err)?;
         let mut prototypes: HashMap<u32, Option<Arc<Scene>>> = HashMap::new();
+        let mut users = vec![0u32; shapes.len()];
+        for instance in instances {
+            users[instance.shape as usize] += 1;
+        }
         for (i, instance) in instances.iter().enumerate() {
             let id = i as u32; // < u32::MAX, checked by check_instance
             let shape = &shapes[instance.shape as usize];
@@ -161,6 +200,12 @@ impl EmbreeAccel {
                 if let Some(g) = shape_geometry(device, shape)? {
                     top.attach(&g, id).map_err(embree_err)?;
                 }
+                continue;
+            }
+            if users[instance.shape as usize] == 1
+                && let Some(g) = flattened_mesh(device, shape, instance)?
+            {
+                top.attach(&g, id).map_err(embree_err)?;
                 continue;
             }
             let proto = match prototypes.get(&instance.shape) {

@@ -275,6 +275,51 @@ fn instances_share_one_prototype_and_report_their_own_index() {
     assert_close(h.t, 1.5, "sphere below");
 }
 
+/// A still mesh only one instance uses is moved to world space (no
+/// prototype), and answers as the same mesh entered through an instance does:
+/// same object, triangle and barycentrics (object-space), `t` to rounding.
+#[test]
+fn a_mesh_placed_once_is_flattened_and_hits_as_its_instance_does() {
+    let xf = Affine3A::from_translation(Vec3::new(0.3, -0.2, 0.1))
+        * Affine3A::from_rotation_z(0.4)
+        * Affine3A::from_scale(Vec3::new(2.0, 1.5, 1.0));
+    let once = build(&[Shape::Mesh(quad())], &[placed(0, xf)]);
+    assert_eq!(once.prototype_count(), 0, "flattened");
+    // The same quad used twice (the other copy far away) stays instanced.
+    let far = Affine3A::from_translation(Vec3::new(100.0, 0.0, 0.0));
+    let twice = build(&[Shape::Mesh(quad())], &[placed(0, xf), placed(0, far)]);
+    assert_eq!(twice.prototype_count(), 1, "instanced");
+    let mut rng = Rng::new(5, 1);
+    let mut hits = 0;
+    for _ in 0..2000 {
+        let (x, y) = (rng.next_f32() * 3.0 - 0.5, rng.next_f32() * 3.0 - 0.5);
+        let r = down_at(x, y);
+        match (once.intersect(&r), twice.intersect(&r)) {
+            (Some(a), Some(b)) => {
+                hits += 1;
+                assert_eq!((a.object, a.prim), (b.object, b.prim), "at ({x}, {y})");
+                assert_close(a.t, b.t, "t");
+                assert!(
+                    (a.u - b.u).abs() < 1e-4 && (a.v - b.v).abs() < 1e-4,
+                    "uv at ({x}, {y})"
+                );
+            }
+            (None, None) => {}
+            (a, b) => {
+                // Only a ray grazing an edge may differ.
+                let Some(h) = a.or(b) else { unreachable!() };
+                let (u, v) = (h.u, h.v);
+                let edge = u.min(v).min(1.0 - u - v);
+                assert!(edge < 1e-4, "at ({x}, {y}): {a:?} vs {b:?}");
+            }
+        }
+    }
+    assert!(
+        hits > 300,
+        "the quad covers part of the square: {hits} hits"
+    );
+}
+
 #[test]
 fn motion_blur_moves_the_instance_over_the_shutter() {
     let shapes = [
