@@ -3,6 +3,7 @@
 
 use super::{LightSample, LightSource, ShapeSample, area_to_solid_angle};
 use crate::geometry::TriangleMesh;
+use crate::math::lanes::{F32s, LANES};
 use crate::math::{AliasTable, PI, luminance, warp};
 use glam::{Affine3A, Vec2, Vec3};
 
@@ -89,6 +90,12 @@ impl MeshLight {
     pub fn pick_triangle(&self, u: f32) -> (usize, f32) {
         let (i, _pmf, ux) = self.table.sample_remapped(u);
         (i, ux)
+    }
+
+    /// [`pick_triangle`](Self::pick_triangle) for each of 16 lanes.
+    #[inline(always)]
+    pub fn pick_triangle_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+        self.table.sample_remapped_lanes(u)
     }
 
     /// Picks a triangle ∝ area with `u.x` (reused for the point), a uniform point in

@@ -1,6 +1,7 @@
 //! Picks one light per shading point proportionally to its power.
 
 use crate::math::AliasTable;
+use crate::math::lanes::{F32s, LANES};
 
 /// A power-proportional discrete distribution over a scene's lights.
 /// Lights with zero or non-finite power are never picked unless every light
@@ -25,6 +26,12 @@ impl LightSampler {
     #[inline]
     pub fn sample(&self, u: f32) -> (usize, f32) {
         self.table.sample(u)
+    }
+
+    /// [`sample`](Self::sample) for each of 16 lanes: `(lights, pmfs)`.
+    #[inline(always)]
+    pub fn sample_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+        self.table.sample_lanes(u)
     }
 
     /// Probability of picking `light`.

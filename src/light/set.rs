@@ -10,6 +10,7 @@ use super::sphere::SphereLight;
 use super::spot::SpotLight;
 use super::{Emitter, LightDesc, LightSample, LightSource, MESH_LIGHTS_TWO_SIDED};
 use crate::geometry::Shape;
+use crate::math::lanes::{F32s, LANES};
 use glam::{Vec2, Vec3};
 
 /// One light, world space.
@@ -163,6 +164,12 @@ impl LightSet {
     /// The light [`sample_one`](Self::sample_one) picks with `u_pick`, and the pmf of that pick.
     pub fn pick(&self, u_pick: f32) -> Option<(usize, f32)> {
         Some(self.sampler.as_ref()?.sample(u_pick))
+    }
+
+    /// [`pick`](Self::pick) for each of 16 lanes: `(lights, pmfs)`.
+    #[inline(always)]
+    pub fn pick_lanes(&self, u_pick: F32s) -> Option<([u32; LANES], F32s)> {
+        Some(self.sampler.as_ref()?.sample_lanes(u_pick))
     }
 
     /// Picks one light proportionally to power with `u_pick`, then samples it:

@@ -1,5 +1,6 @@
 //! Discrete and piecewise-constant distributions for light and environment sampling.
 
+use crate::math::lanes::{F32s, LANES};
 use glam::Vec2;
 
 /// Piecewise-constant density on [0, 1) with one bin per input weight.
@@ -233,6 +234,58 @@ impl AliasTable {
         self.pmf[i]
     }
 
+    /// [`sample`](Self::sample) for each of 16 lanes: `(indices, pmfs)`, the
+    /// same numbers lane by lane (the same operations, without a branch).
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // one index walks several lane arrays
+    pub fn sample_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+        let n = self.prob.len();
+        let mut index = [0u32; LANES];
+        let mut pmf = F32s::splat(0.0);
+        for l in 0..LANES {
+            let scaled = u.0[l] * n as f32;
+            let i = (scaled as usize).min(n - 1);
+            let frac = scaled - i as f32;
+            let j = if frac < self.prob[i] {
+                i as u32
+            } else {
+                self.alias[i]
+            };
+            index[l] = j;
+            pmf.0[l] = self.pmf[j as usize];
+        }
+        (index, pmf)
+    }
+
+    /// [`sample_remapped`](Self::sample_remapped) for each of 16 lanes:
+    /// `(indices, remapped numbers)`, the same numbers lane by lane.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // one index walks several lane arrays
+    pub fn sample_remapped_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+        let n = self.prob.len();
+        let mut index = [0u32; LANES];
+        let mut remapped = F32s::splat(0.0);
+        for l in 0..LANES {
+            let scaled = u.0[l] * n as f32;
+            let i = (scaled as usize).min(n - 1);
+            let frac = (scaled - i as f32).clamp(0.0, 1.0);
+            let p = self.prob[i];
+            let stay = frac < p;
+            index[l] = if stay { i as u32 } else { self.alias[i] };
+            let r = if stay {
+                frac / p
+            } else {
+                (frac - p) / (1.0 - p)
+            };
+            remapped.0[l] = if r.is_finite() {
+                r.clamp(0.0, 1.0 - f32::EPSILON)
+            } else {
+                0.5
+            };
+        }
+        (index, remapped)
+    }
+
     /// Like [`sample`](Self::sample), and also returns `u` remapped to a fresh
     /// uniform number in [0, 1) (independent of the pick), so one random number
     /// can choose an index and then drive a continuous sample.
@@ -260,6 +313,29 @@ impl AliasTable {
 mod tests {
     use super::*;
     use crate::math::Rng;
+
+    /// The lane-wise picks give exactly the scalar picks, lane by lane.
+    #[test]
+    fn lane_picks_equal_scalar_picks() {
+        let t = AliasTable::new(&[1.0, 0.0, 3.0, 6.0, 0.5, 2.5, 1e-8]);
+        let mut rng = Rng::new(4, 9);
+        for _ in 0..500 {
+            let mut u = F32s::splat(0.0);
+            for l in 0..LANES {
+                u.0[l] = rng.next_f32();
+            }
+            u.0[0] = 0.0;
+            u.0[1] = 1.0 - f32::EPSILON / 2.0;
+            let (idx, pmf) = t.sample_lanes(u);
+            let (ridx, r) = t.sample_remapped_lanes(u);
+            for l in 0..LANES {
+                let (j, p) = t.sample(u.0[l]);
+                assert_eq!((idx[l] as usize, pmf.0[l].to_bits()), (j, p.to_bits()));
+                let (j, _, q) = t.sample_remapped(u.0[l]);
+                assert_eq!((ridx[l] as usize, r.0[l].to_bits()), (j, q.to_bits()));
+            }
+        }
+    }
 
     #[test]
     fn alias_table_matches_weights() {

@@ -339,30 +339,46 @@ fn sample_lights(
     let mut ur = F32s::splat(0.0);
     let mut inv_area = F32s::splat(0.0);
     let mut two_sided = Mask::splat(false);
-    for i in 0..LANES {
-        if !draws.0[i] {
+    let Some((picked, pmf)) = lights.pick_lanes(u_pick) else {
+        return out;
+    };
+    out.pmf = draws.select(pmf, out.pmf);
+    // One pass per distinct light among the lanes (most scenes have one or a
+    // few): a mesh light's lanes pick their triangles together.
+    let mut todo = draws;
+    while let Some(first) = (0..LANES).find(|&i| todo.0[i]) {
+        let light = picked[first];
+        let mut these = Mask::splat(false);
+        for ((t, &d), &p) in these.0.iter_mut().zip(&todo.0).zip(&picked) {
+            *t = d && p == light;
+        }
+        todo = todo & !these;
+        let light = light as usize;
+        let can_be_hit = lights.can_be_hit(light);
+        for i in 0..LANES {
+            out.findable.0[i] |= these.0[i] && bouncing.0[i] && can_be_hit;
+        }
+        if let Some(Light::Mesh { light: m, .. }) = lights.get(light) {
+            let (tri, u) = m.pick_triangle_lanes(ux);
+            for i in (0..LANES).filter(|&i| these.0[i]) {
+                let ([a, b, c], n) = m.triangle(tri[i] as usize);
+                q0.set_lane(i, a);
+                q1.set_lane(i, b);
+                q2.set_lane(i, c);
+                qn.set_lane(i, n);
+                out.li.set_lane(i, m.radiance);
+            }
+            mesh = mesh | these;
+            ur = these.select(u, ur);
+            inv_area = these.select(F32s::splat(1.0 / m.area), inv_area);
+            two_sided = two_sided | (these & Mask::splat(m.two_sided));
             continue;
         }
-        let Some((light, pmf)) = lights.pick(u_pick.0[i]) else {
-            continue;
-        };
-        out.pmf.0[i] = pmf;
-        out.findable.0[i] = bouncing.0[i] && lights.can_be_hit(light);
-        if let Some(Light::Mesh { light: m, .. }) = lights.get(light) {
-            let (tri, u) = m.pick_triangle(ux.0[i]);
-            let ([a, b, c], n) = m.triangle(tri);
-            mesh.0[i] = true;
-            q0.set_lane(i, a);
-            q1.set_lane(i, b);
-            q2.set_lane(i, c);
-            qn.set_lane(i, n);
-            ur.0[i] = u;
-            inv_area.0[i] = 1.0 / m.area;
-            two_sided.0[i] = m.two_sided;
-            out.li.set_lane(i, m.radiance);
-        } else if let Some(ls) =
-            lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i]))
-        {
+        for i in (0..LANES).filter(|&i| these.0[i]) {
+            let Some(ls) = lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i]))
+            else {
+                continue;
+            };
             out.sampled.0[i] = true;
             out.wi.set_lane(i, ls.wi);
             out.li.set_lane(i, ls.li);
