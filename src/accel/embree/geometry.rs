@@ -118,27 +118,36 @@ impl Geometry {
     /// A triangle mesh with the positions and indices of `mesh` (object space).
     /// Primitive `i` is `mesh.indices[i]`.
     pub fn triangles(device: &Device, mesh: &TriangleMesh) -> Result<Self, String> {
-        Self::triangles_from(device, &mesh.positions, &mesh.indices)
+        Self::triangles_moved(device, mesh, &Affine3A::IDENTITY)
     }
 
-    /// A triangle mesh with vertices `positions` and triangles `indices`
-    /// (primitive `i` is `indices[i]`). Every index must be below
-    /// `positions.len()` and every coordinate finite (checked by the caller:
-    /// `accel::validate`).
-    pub fn triangles_from(
+    /// The triangle mesh `mesh` with every vertex moved by `xf` (world space
+    /// for a flattened instance); primitive `i` is `mesh.indices[i]`. The moved
+    /// vertices are written straight into Embree's buffer (no copy of the mesh
+    /// is made here). Every moved coordinate must be finite and every index in
+    /// range (the caller checks: `accel::validate`, `flattened_mesh`).
+    pub fn triangles_moved(
         device: &Device,
-        positions: &[glam::Vec3],
-        indices: &[[u32; 3]],
+        mesh: &TriangleMesh,
+        xf: &Affine3A,
     ) -> Result<Self, String> {
         let mut g = Geometry::new(device, ffi::RTC_GEOMETRY_TYPE_TRIANGLE)?;
         let (vertex, index) = (ffi::RTC_BUFFER_TYPE_VERTEX, ffi::RTC_BUFFER_TYPE_INDEX);
-        g.set_buffer(vertex, ffi::RTC_FORMAT_FLOAT3, 12, positions.len(), |w| {
-            for (dst, p) in w.chunks_exact_mut(3).zip(positions) {
-                dst.copy_from_slice(&p.to_array().map(f32::to_bits));
-            }
-        })?;
-        g.set_buffer(index, ffi::RTC_FORMAT_UINT3, 12, indices.len(), |w| {
-            for (dst, tri) in w.chunks_exact_mut(3).zip(indices) {
+        let identity = *xf == Affine3A::IDENTITY;
+        g.set_buffer(
+            vertex,
+            ffi::RTC_FORMAT_FLOAT3,
+            12,
+            mesh.positions.len(),
+            |w| {
+                for (dst, &p) in w.chunks_exact_mut(3).zip(&mesh.positions) {
+                    let p = if identity { p } else { xf.transform_point3(p) };
+                    dst.copy_from_slice(&p.to_array().map(f32::to_bits));
+                }
+            },
+        )?;
+        g.set_buffer(index, ffi::RTC_FORMAT_UINT3, 12, mesh.indices.len(), |w| {
+            for (dst, tri) in w.chunks_exact_mut(3).zip(&mesh.indices) {
                 dst.copy_from_slice(tri);
             }
         })?;

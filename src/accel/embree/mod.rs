@@ -111,15 +111,14 @@ fn flattened_mesh(
         return Ok(None);
     }
     let xf = instance.object_to_world;
-    let world: Vec<glam::Vec3> = mesh
+    if !mesh
         .positions
         .iter()
-        .map(|&p| xf.transform_point3(p))
-        .collect();
-    if !world.iter().all(|p| p.is_finite()) {
+        .all(|&p| xf.transform_point3(p).is_finite())
+    {
         return Ok(None);
     }
-    Geometry::triangles_from(device, &world, &mesh.indices)
+    Geometry::triangles_moved(device, mesh, &xf)
         .map(Some)
         .map_err(embree_err)
 }

@@ -320,6 +320,19 @@ fn a_mesh_placed_once_is_flattened_and_hits_as_its_instance_does() {
     );
 }
 
+/// A placement whose moved vertices overflow `f32` is left to Embree's
+/// instance transform rather than flattened into infinities.
+#[test]
+fn a_mesh_that_would_overflow_in_world_space_stays_instanced() {
+    let mut big = quad();
+    for p in &mut big.positions {
+        *p *= 3e30;
+    }
+    let xf = Affine3A::from_scale(Vec3::splat(1e12));
+    let a = build(&[Shape::Mesh(big)], &[placed(0, xf)]);
+    assert_eq!(a.prototype_count(), 1, "kept as an instance");
+}
+
 #[test]
 fn motion_blur_moves_the_instance_over_the_shutter() {
     let shapes = [
