@@ -15,22 +15,20 @@
 #[path = "../tests/common/shared.rs"]
 mod shared;
 
+#[path = "common/rounds.rs"]
+mod rounds;
+
 #[cfg(feature = "embree")]
 mod run {
-    use ember::accel::embree::{EmbreeAccel, PACKET, RayQuery, Scene};
+    use super::rounds;
+    use ember::accel::embree::{EmbreeAccel, RayQuery, Scene};
     use ember::accel::{Accel, Traversal};
     use ember::diagnostics::bench::BenchRays;
     use ember::integrator::surface::surface_at;
     use ember::math::Rng;
     use glam::Vec3;
-    use rayon::prelude::*;
-    use std::hint::black_box;
-    use std::time::Instant;
 
     const RAYS: usize = 200_000;
-    /// Rays per rayon work item.
-    const CHUNK: usize = 256;
-    const ROUNDS: usize = 9;
     /// Open boxes seen from inside or through their open side. (The 2018
     /// seed scenes are closed boxes seen from outside: their camera rays stop
     /// on the outer face of the front wall unless culled.)
@@ -73,30 +71,8 @@ mod run {
             .collect()
     }
 
-    type Kind<'a> = (&'static str, &'a (dyn Fn(&[RayQuery]) -> usize + Sync));
-
-    /// Per kind: best-of-[`ROUNDS`] Mrays/s over `rays` and the hit fraction.
-    fn timed(rays: &[RayQuery], kinds: &[Kind<'_>]) -> Vec<(f64, f64)> {
-        let run = |count: &(dyn Fn(&[RayQuery]) -> usize + Sync)| {
-            rays.par_chunks(CHUNK).map(count).sum::<usize>()
-        };
-        let fractions: Vec<f64> = kinds
-            .iter()
-            .map(|(_, count)| run(*count) as f64 / rays.len().max(1) as f64)
-            .collect();
-        let mut best = vec![f64::INFINITY; kinds.len()];
-        for _ in 0..ROUNDS {
-            for ((_, count), best) in kinds.iter().zip(&mut best) {
-                let start = Instant::now();
-                black_box(run(*count));
-                *best = best.min(start.elapsed().as_secs_f64());
-            }
-        }
-        best.iter()
-            .zip(fractions)
-            .map(|(t, f)| (rays.len() as f64 / t.max(1e-9) / 1e6, f))
-            .collect()
-    }
+    type Kind<'a> = rounds::Kind<'a, RayQuery>;
+    use rounds::timed;
 
     fn single(scene: &Scene, rays: &[RayQuery]) -> usize {
         rays.iter()
@@ -105,13 +81,7 @@ mod run {
     }
 
     fn packets(scene: &Scene, rays: &[RayQuery], coherent: bool) -> usize {
-        let mut out = [None; PACKET];
-        rays.chunks(PACKET)
-            .map(|c| {
-                scene.intersect16(c, &mut out, coherent);
-                out[..c.len()].iter().filter(|h| h.is_some()).count()
-            })
-            .sum()
+        rounds::closest_hit_packets(scene, rays, coherent)
     }
 
     pub fn main() {
@@ -122,12 +92,8 @@ mod run {
             let Some(path) = super::shared::scene_in(&dir, rel) else {
                 continue;
             };
-            let scene = match ember::scene::load(&path, &Default::default()) {
-                Ok(l) => l.scene,
-                Err(e) => {
-                    eprintln!("skipping {name}: {} does not load: {e}", path.display());
-                    continue;
-                }
+            let Some(scene) = rounds::load_scene(name, &path) else {
+                continue;
             };
             let accel = EmbreeAccel::new(&scene.shapes, &scene.instances(), Traversal::Fast)
                 .expect("Embree builds the scene");

@@ -18,21 +18,20 @@
 #[path = "../tests/common/shared.rs"]
 mod shared;
 
+#[path = "common/rounds.rs"]
+mod rounds;
+
 #[cfg(feature = "embree")]
 mod run {
+    use super::rounds;
     use ember::accel::embree::{EmbreeAccel, PACKET, RayQuery, Scene};
     use ember::accel::{Accel, Traversal};
     use ember::diagnostics::bench::BenchRays;
     use ember::geometry::Ray;
     use ember::math::Rng;
     use glam::Vec3;
-    use rayon::prelude::*;
-    use std::hint::black_box;
-    use std::time::Instant;
 
     const RAYS: usize = 100_000;
-    /// Rays per rayon work item.
-    const CHUNK: usize = 256;
     const SCENES: [(&str, &str); 2] = [
         (
             "glossy_area_sphere",
@@ -57,37 +56,8 @@ mod run {
             .collect()
     }
 
-    /// Rounds per figure: each round times every kind once, in turn, so a
-    /// change in the machine's load hits all kinds alike; a figure is the
-    /// kind's best round.
-    const ROUNDS: usize = 9;
-
-    /// A query kind: counts how many of a chunk's rays are occluded.
-    type Kind<'a> = (&'static str, &'a (dyn Fn(&[RayQuery]) -> usize + Sync));
-
-    /// Per kind: best-of-[`ROUNDS`] Mrays/s over `rays` in parallel chunks
-    /// (after one warm-up run each) and the occluded fraction.
-    fn timed(rays: &[RayQuery], kinds: &[Kind<'_>]) -> Vec<(f64, f64)> {
-        let run = |count: &(dyn Fn(&[RayQuery]) -> usize + Sync)| {
-            rays.par_chunks(CHUNK).map(count).sum::<usize>()
-        };
-        let fractions: Vec<f64> = kinds
-            .iter()
-            .map(|(_, count)| run(*count) as f64 / rays.len().max(1) as f64)
-            .collect();
-        let mut best = vec![f64::INFINITY; kinds.len()];
-        for _ in 0..ROUNDS {
-            for ((_, count), best) in kinds.iter().zip(&mut best) {
-                let start = Instant::now();
-                black_box(run(*count));
-                *best = best.min(start.elapsed().as_secs_f64());
-            }
-        }
-        best.iter()
-            .zip(fractions)
-            .map(|(t, f)| (rays.len() as f64 / t.max(1e-9) / 1e6, f))
-            .collect()
-    }
+    type Kind<'a> = rounds::Kind<'a, RayQuery>;
+    use rounds::timed;
 
     fn single(scene: &Scene, rays: &[RayQuery], coherent: bool) -> usize {
         rays.iter().filter(|q| scene.occluded1(q, coherent)).count()
@@ -104,13 +74,7 @@ mod run {
     }
 
     fn closest_hit_packets(scene: &Scene, rays: &[RayQuery]) -> usize {
-        let mut out = [None; PACKET];
-        rays.chunks(PACKET)
-            .map(|c| {
-                scene.intersect16(c, &mut out, true);
-                out[..c.len()].iter().filter(|h| h.is_some()).count()
-            })
-            .sum()
+        rounds::closest_hit_packets(scene, rays, true)
     }
 
     pub fn main() {
@@ -121,12 +85,8 @@ mod run {
             let Some(path) = super::shared::scene_in(&dir, rel) else {
                 continue;
             };
-            let scene = match ember::scene::load(&path, &Default::default()) {
-                Ok(l) => l.scene,
-                Err(e) => {
-                    eprintln!("skipping {name}: {} does not load: {e}", path.display());
-                    continue;
-                }
+            let Some(scene) = rounds::load_scene(name, &path) else {
+                continue;
             };
             let instances = scene.instances();
             let accel = EmbreeAccel::new(&scene.shapes, &instances, Traversal::Robust)
