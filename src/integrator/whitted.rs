@@ -345,6 +345,12 @@ impl RayTree {
             throughput,
         });
     }
+
+    /// Empties the tree for another sample, keeping the stack's capacity.
+    fn reset(&mut self) {
+        self.stack.clear();
+        self.accepted = 0;
+    }
 }
 
 /// The rays leaving `surf` by reflection or refraction (mirror, dielectric,
@@ -468,6 +474,8 @@ impl Integrator for Whitted {
     /// batch; specular branches continue sample by sample. The steps are the
     /// reference's, and each sample draws from its own stream in the order
     /// [`li_reference`](Whitted::li_reference) does, so the values are the same.
+    /// The batch's lists live in a per-thread [`BatchScratch`], reused from one
+    /// batch to the next.
     fn li_batch(
         &self,
         ctx: &RenderContext<'_>,
@@ -476,20 +484,44 @@ impl Integrator for Whitted {
         stats: &mut RenderStats,
         out: &mut [Vec3],
     ) {
+        BatchScratch::with(|scratch| self.trace_batch(ctx, rays, rngs, stats, out, scratch));
+    }
+}
+
+impl Whitted {
+    /// [`li_batch`](Integrator::li_batch) with its lists in `scratch` (left
+    /// empty, their capacity kept).
+    fn trace_batch(
+        &self,
+        ctx: &RenderContext<'_>,
+        rays: &[Ray],
+        rngs: &mut [Rng],
+        stats: &mut RenderStats,
+        out: &mut [Vec3],
+        scratch: &mut BatchScratch,
+    ) {
         let n = rays.len().min(rngs.len()).min(out.len());
+        let BatchScratch {
+            hits,
+            shadows,
+            trees,
+            spare_trees,
+        } = scratch;
+        // Empty already, unless a panic cut the thread's previous batch short.
+        shadows.clear();
+        trees.clear();
         // ---- Camera rays, one coherent packet
-        let mut hits = vec![None; n];
+        hits.clear();
+        hits.resize(n, None);
         stats.rays += n as u64;
-        ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
+        ctx.accel.intersect_batch(&rays[..n], hits, true);
         // ---- Each hit as the reference shades it, its shadow rays queued
-        let mut shadows = ShadowQueue::default();
-        let mut trees = Vec::with_capacity(n);
-        for (i, hit) in hits.into_iter().enumerate() {
+        for (i, &hit) in hits.iter().enumerate() {
             let rng = &mut rngs[i];
             out[i] = self.reach(ctx, Branch::camera(rays[i]), hit, stats, |v, _| {
                 shade_direct(ctx, v.surf, rng, |ray, c| shadows.push(i, ray, c));
                 if self.has_work_to_finish(ctx, v) {
-                    let mut tree = RayTree::default();
+                    let mut tree = spare_trees.pop().unwrap_or_default();
                     let throughput = self.finish(ctx, v, rng, &mut tree);
                     trees.push((i, throughput, tree));
                 }
@@ -499,8 +531,48 @@ impl Integrator for Whitted {
         // ---- All shadow rays in one batch
         shadows.trace(ctx, stats, out);
         // ---- Each sample's tree of specular branches
-        for (i, throughput, mut tree) in trees {
+        for (i, throughput, mut tree) in trees.drain(..) {
             out[i] = throughput * out[i] + self.trace_tree(ctx, &mut tree, &mut rngs[i], stats);
+            tree.reset();
+            spare_trees.push(tree);
+        }
+    }
+}
+
+/// The lists of one [`li_batch`](Integrator::li_batch) call, kept per thread
+/// so that a render allocates them once per thread rather than once per batch
+/// (malloc, realloc and free were 2–3 % of a `glossy_area_sphere` profile).
+/// Between calls every list is empty; only the capacity carries over, so no
+/// value of one batch can reach another.
+#[derive(Default)]
+struct BatchScratch {
+    /// The camera rays' first hits.
+    hits: Vec<Option<Hit>>,
+    shadows: ShadowQueue,
+    /// `(sample, throughput, branches)` of the camera vertices with work to finish.
+    trees: Vec<(usize, Vec3, RayTree)>,
+    /// Empty ray trees whose stacks keep their capacity.
+    spare_trees: Vec<RayTree>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<BatchScratch> = std::cell::RefCell::default();
+}
+
+impl BatchScratch {
+    /// Runs `f` on this thread's scratch, or on a fresh one should the
+    /// thread's be in use already (a batch started from inside another, which
+    /// Ember never does) or gone (the thread is exiting).
+    fn with<R>(f: impl FnOnce(&mut BatchScratch) -> R) -> R {
+        let mut f = Some(f);
+        let reused = SCRATCH.try_with(|cell| {
+            cell.try_borrow_mut()
+                .ok()
+                .map(|mut scratch| (f.take().expect("runs once"))(&mut scratch))
+        });
+        match reused {
+            Ok(Some(r)) => r,
+            _ => (f.take().expect("not run yet"))(&mut BatchScratch::default()),
         }
     }
 }
@@ -512,9 +584,16 @@ struct ShadowQueue {
     rays: Vec<Ray>,
     /// `(sample, radiance)`, one per ray.
     gains: Vec<(usize, Vec3)>,
+    /// Occlusion of each ray, filled by [`trace`](Self::trace).
+    blocked: Vec<bool>,
 }
 
 impl ShadowQueue {
+    fn clear(&mut self) {
+        self.rays.clear();
+        self.gains.clear();
+    }
+
     fn push(&mut self, sample: usize, ray: Ray, radiance: Vec3) {
         self.rays.push(ray);
         self.gains.push((sample, radiance));
@@ -522,15 +601,17 @@ impl ShadowQueue {
 
     /// Traces every queued ray as one batch and adds each unoccluded one's
     /// radiance to `out[sample]`, in the order they were queued (per sample,
-    /// the order in which the reference adds them).
-    fn trace(&self, ctx: &RenderContext<'_>, stats: &mut RenderStats, out: &mut [Vec3]) {
-        let mut blocked = vec![false; self.rays.len()];
+    /// the order in which the reference adds them); leaves the queue empty.
+    fn trace(&mut self, ctx: &RenderContext<'_>, stats: &mut RenderStats, out: &mut [Vec3]) {
+        self.blocked.clear();
+        self.blocked.resize(self.rays.len(), false);
         stats.rays += self.rays.len() as u64;
-        ctx.accel.occluded_batch(&self.rays, &mut blocked, true);
-        for (&(i, c), &b) in self.gains.iter().zip(&blocked) {
+        ctx.accel.occluded_batch(&self.rays, &mut self.blocked, true);
+        for (&(i, c), &b) in self.gains.iter().zip(&self.blocked) {
             if !b {
                 out[i] += c;
             }
         }
+        self.clear();
     }
 }
