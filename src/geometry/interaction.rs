@@ -168,7 +168,16 @@ pub fn interaction_with(
     } else {
         xf.transform_point3(local.p)
     };
-    let mut ng = safe_normalize(normal_xf * Vec3A::from(local.ng), Vec3::Z);
+    // Normals to world space (the identity's product is skipped: it changes
+    // nothing but the sign of zero components).
+    let to_world_normal = |n: Vec3| {
+        if identity {
+            n
+        } else {
+            Vec3::from(normal_xf * Vec3A::from(n))
+        }
+    };
+    let mut ng = safe_normalize(to_world_normal(local.ng), Vec3::Z);
     // Bounce and shadow rays carry unit directions already: skip the sqrt.
     let len2 = ray.dir.length_squared();
     let dir = if (len2 - 1.0).abs() < 1e-6 {
@@ -182,7 +191,7 @@ pub fn interaction_with(
         ng = -ng;
     }
     let mut ns = match local.ns {
-        Some(n) => safe_normalize(normal_xf * Vec3A::from(n), ng),
+        Some(n) => safe_normalize(to_world_normal(n), ng),
         None => ng,
     };
     if ns.dot(ng) < 0.0 {
@@ -229,8 +238,8 @@ fn inverse_and_normal_matrix(xf: &Affine3A) -> (Affine3A, Mat3A) {
     }
 }
 
-fn safe_normalize(v: Vec3A, fallback: Vec3) -> Vec3 {
-    fast::try_normalize(Vec3::from(v)).unwrap_or(fallback)
+fn safe_normalize(v: Vec3, fallback: Vec3) -> Vec3 {
+    fast::try_normalize(v).unwrap_or(fallback)
 }
 
 fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Local {

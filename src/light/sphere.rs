@@ -14,7 +14,7 @@
 //! linear part). For a similarity transform the factor is exactly 1 and is skipped.
 
 use super::{LightSample, LightSource, ShapeSample};
-use crate::math::{Frame, PI, luminance, warp};
+use crate::math::{Frame, PI, fast, luminance, warp};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 
 /// The cone of directions that sees a sphere of squared radius `r2` from
@@ -176,12 +176,21 @@ impl SphereLight {
             let x = c + r * n;
             return ShapeSample::from_area(p, x, n, 1.0 / (4.0 * PI * r2));
         }
+        if !d2.is_finite() {
+            return None;
+        }
         let (one_minus, pdf) = visible_cone(d2, r2);
-        let w = Frame::from_normal(dc * d2.sqrt().recip())
-            .to_world(warp::uniform_cone_narrow(u, one_minus));
-        let b = w.dot(dc);
-        let disc = (r2 - (d2 - b * b)).max(0.0);
-        let t = (b - disc.sqrt()).max(0.0);
+        let inv_d = fast::rsqrt(d2);
+        // The distance to the near intersection follows from the sampled angle
+        // θ alone (p, the centre and the point form a triangle): t = d cos θ −
+        // √(r² − d² sin² θ), with 1 − cos θ = a and sin² θ = a (2 − a) as in
+        // the warp. Computed before the direction, its square root overlaps
+        // the frame's arithmetic instead of waiting for `w` (and d² sin² θ has
+        // none of the cancellation of d² − (w·dc)²).
+        let a = u.x * one_minus;
+        let disc = (r2 - d2 * (a * (2.0 - a)).max(0.0)).max(0.0);
+        let t = (d2 * inv_d * (1.0 - a) - disc.sqrt()).max(0.0);
+        let w = Frame::from_normal(dc * inv_d).to_world(warp::uniform_cone_narrow(u, one_minus));
         let x = p + t * w;
         if !(t > 0.0) || !pdf.is_finite() {
             return None;
