@@ -79,6 +79,53 @@ pub struct SpecularBranch {
     pub transmitted: bool,
 }
 
+/// The specular branches of one vertex (at most two: reflection and
+/// refraction), held inline: the classic tracer asks for them at every
+/// specular hit, and a `Vec` cost a heap allocation each time. Reads as a
+/// slice (`len`, `iter`, indexing) and iterates by value.
+#[derive(Clone, Copy, Debug)]
+pub struct SpecularBranches {
+    items: [SpecularBranch; 2],
+    len: usize,
+}
+
+impl SpecularBranches {
+    /// No branch.
+    pub const NONE: SpecularBranches = SpecularBranches {
+        items: [SpecularBranch {
+            wi: Vec3::ZERO,
+            weight: Vec3::ZERO,
+            transmitted: false,
+        }; 2],
+        len: 0,
+    };
+
+    /// Appends `b`; a third branch is dropped (no lobe has one).
+    fn push(&mut self, b: SpecularBranch) {
+        if let Some(slot) = self.items.get_mut(self.len) {
+            *slot = b;
+            self.len += 1;
+        }
+    }
+}
+
+impl std::ops::Deref for SpecularBranches {
+    type Target = [SpecularBranch];
+
+    fn deref(&self) -> &[SpecularBranch] {
+        &self.items[..self.len]
+    }
+}
+
+impl IntoIterator for SpecularBranches {
+    type Item = SpecularBranch;
+    type IntoIter = std::iter::Take<std::array::IntoIter<SpecularBranch, 2>>;
+
+    fn into_iter(self) -> Self::IntoIter {
+        self.items.into_iter().take(self.len)
+    }
+}
+
 /// A sampled direction.
 #[derive(Clone, Copy, Debug)]
 pub struct BsdfSample {
@@ -345,32 +392,32 @@ impl Bsdf {
     /// geometric surface drops its branch. Weights: mirror → MirrorReflectance;
     /// dielectric → F and 1 − F (no η² radiance scaling, as in the course);
     /// conductor → F(η, k) × MirrorReflectance.
-    pub fn specular_branches(&self, wo: Vec3, u: Vec2) -> Vec<SpecularBranch> {
+    pub fn specular_branches(&self, wo: Vec3, u: Vec2) -> SpecularBranches {
+        let mut out = SpecularBranches::NONE;
         let Some(lobe) = &self.specular else {
-            return Vec::new();
+            return out;
         };
         if !(wo.dot(self.ng) > 0.0) {
-            return Vec::new();
+            return out;
         }
         let (branches, _) =
             specular::ideal_branches(lobe, self.specular_normal(wo), wo, self.front_face);
-        branches
-            .into_iter()
-            .flatten()
-            .filter_map(|b| {
-                let wi = specular::perturb(b.wi, self.roughness, u);
-                let side = wi.dot(self.ng);
-                let ok = if b.transmitted {
-                    side < 0.0
-                } else {
-                    side > 0.0
-                };
-                ok.then_some(SpecularBranch {
+        for b in branches.into_iter().flatten() {
+            let wi = specular::perturb(b.wi, self.roughness, u);
+            let side = wi.dot(self.ng);
+            let ok = if b.transmitted {
+                side < 0.0
+            } else {
+                side > 0.0
+            };
+            if ok {
+                out.push(SpecularBranch {
                     wi,
                     weight: b.weight,
                     transmitted: b.transmitted,
-                })
-            })
-            .collect()
+                });
+            }
+        }
+        out
     }
 }

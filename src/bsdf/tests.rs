@@ -569,3 +569,18 @@ fn torrance_sparrow_keeps_schlick_without_absorption_or_with_its_own_index() {
     };
     assert!((dielectric_like.eval_cos(wo, wi).x - schlick(0.37)).abs() < 1e-5);
 }
+
+/// The inline branch list reads as the slice of the branches pushed and
+/// iterates over exactly those by value.
+#[test]
+fn specular_branches_read_as_their_slice() {
+    let none = SpecularBranches::NONE;
+    assert!(none.is_empty() && none.into_iter().next().is_none());
+    let wo = Vec3::new(0.2, 0.1, 1.0).normalize();
+    let br = dielectric(true).specular_branches(wo, Vec2::ZERO);
+    assert_eq!(br.len(), 2);
+    let by_value: Vec<_> = br.into_iter().map(|b| (b.wi, b.weight)).collect();
+    let by_ref: Vec<_> = br.iter().map(|b| (b.wi, b.weight)).collect();
+    assert_eq!(by_value, by_ref);
+    assert!(br[0].transmitted != br[1].transmitted);
+}

@@ -606,7 +606,8 @@ impl ShadowQueue {
         self.blocked.clear();
         self.blocked.resize(self.rays.len(), false);
         stats.rays += self.rays.len() as u64;
-        ctx.accel.occluded_batch(&self.rays, &mut self.blocked, true);
+        ctx.accel
+            .occluded_batch(&self.rays, &mut self.blocked, true);
         for (&(i, c), &b) in self.gains.iter().zip(&self.blocked) {
             if !b {
                 out[i] += c;

@@ -338,3 +338,71 @@ impl LightSource for SphereLight {
         true
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rng;
+    use glam::Quat;
+
+    /// Samples from outside land on the sphere where the ray `p + t·wi` first
+    /// meets it (`distance` is that `t`), with a unit outward normal, for
+    /// spheres seen at every size: far and tiny, moderate, almost touching,
+    /// and in directions up to the cone's rim.
+    #[test]
+    fn cone_samples_lie_on_the_sphere_at_the_first_crossing() {
+        let to_world = Affine3A::from_scale_rotation_translation(
+            Vec3::splat(0.7),
+            Quat::from_rotation_z(0.4),
+            Vec3::new(0.3, -0.2, 1.0),
+        );
+        let light = SphereLight::new(Vec3::new(0.1, 0.2, -0.3), 0.4, to_world, Vec3::ONE).unwrap();
+        assert!(light.similarity);
+        let (c, r) = (light.world_center, light.world_radius);
+        let mut rng = Rng::new(7, 3);
+        for distance in [1000.0, 30.0, 3.0 * r, 1.02 * r] {
+            let dir = Vec3::new(0.3, -0.8, 0.52).normalize();
+            let p = c - dir * distance;
+            for k in 0..2000 {
+                // The last samples sit on the rim of the cone.
+                let u = if k < 1990 {
+                    rng.next_2d()
+                } else {
+                    Vec2::new(1.0 - (k - 1990) as f32 * 1e-7, rng.next_2d().y)
+                };
+                let s = light.sample(p, u).expect("outside: always a sample");
+                let tol = 2e-6 * distance + 1e-5 * r;
+                assert!(
+                    ((s.p - c).length() - r).abs() < tol,
+                    "{distance} {u}: off the sphere"
+                );
+                assert!((s.p - (p + s.wi * s.distance)).length() < tol);
+                assert!((s.wi.length() - 1.0).abs() < 1e-6);
+                // (The normal is off by the point's error over the radius.)
+                let n_tol = 1e-5 + tol / r;
+                assert!((s.n.length() - 1.0).abs() < n_tol && s.n.dot(s.wi) <= n_tol);
+                // The first crossing: no nearer point of the sphere on the ray
+                // (the ray's closest approach to the centre is beyond it, or
+                // the ray grazes the sphere).
+                // (In f64: d² − along² cancels for far spheres.)
+                let (cp, w) = ((c - p).as_dvec3(), s.wi.as_dvec3().normalize());
+                let along = cp.dot(w);
+                let miss2 = cp.length_squared() - along * along;
+                let chord = ((r as f64).powi(2) - miss2).max(0.0).sqrt();
+                let first = along - chord;
+                // At the rim the crossing is ill-conditioned: a direction
+                // rounded by ε moves it by up to √(2 r d ε).
+                let graze = if k < 1990 {
+                    0.0
+                } else {
+                    (2.0 * r * distance * 2e-7).sqrt()
+                };
+                assert!(
+                    (s.distance as f64 - first).abs() < (tol + 1e-3 * r + graze) as f64,
+                    "{distance} {u}: {} vs {first}",
+                    s.distance
+                );
+            }
+        }
+    }
+}
