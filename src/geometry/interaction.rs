@@ -53,6 +53,7 @@ impl SurfaceInteraction {
     }
 
     /// A ray leaving the surface along world direction `w` (origin offset by `eps`).
+    #[inline]
     pub fn spawn_ray(&self, w: Vec3, eps: f32, time: f32) -> Ray {
         Ray {
             origin: self.offset_origin(w, eps),
@@ -71,6 +72,7 @@ impl SurfaceInteraction {
     /// direction would meet the light elsewhere, and at grazing emission angles
     /// hit the emitter's own surface before `t_max` (a visible darkening of
     /// next-event estimation near small lights).
+    #[inline]
     pub fn spawn_ray_to(&self, target: Vec3, eps: f32, time: f32) -> Ray {
         let origin = self.offset_origin(target - self.p, eps);
         let d = target - origin;
@@ -131,6 +133,12 @@ pub fn interaction(
 /// is the one in whose frame `hit` was found (world space, with its shutter time).
 /// Never panics on degenerate input: zero-area triangles and points at the sphere's
 /// centre fall back to an arbitrary but unit normal and a tangent frame around it.
+///
+/// Inlined into its one caller on the render path (`surface_at_footprint`):
+/// returned through memory, the interaction was copied into the surface with
+/// wide loads of the narrow stores that had just written it, a stall that
+/// showed in profiles.
+#[inline]
 pub fn interaction_with(
     shape: &Shape,
     instance: &Instance,
@@ -190,13 +198,14 @@ pub fn interaction_with(
     if !front_face {
         ng = -ng;
     }
-    let mut ns = match local.ns {
-        Some(n) => safe_normalize(to_world_normal(n), ng),
+    // Without a shading normal of its own, `ns` is `ng`: already on its side.
+    let ns = match local.ns {
+        Some(n) => {
+            let ns = safe_normalize(to_world_normal(n), ng);
+            if ns.dot(ng) < 0.0 { -ns } else { ns }
+        }
         None => ng,
     };
-    if ns.dot(ng) < 0.0 {
-        ns = -ns;
-    }
     SurfaceInteraction {
         p,
         ng,

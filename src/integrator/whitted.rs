@@ -424,8 +424,9 @@ fn sample_lights(
 }
 
 /// The shadow ray and the radiance it brings if unoccluded, for light sample
-/// `ls` at `surf`; `None` where the BSDF is zero.
-#[inline]
+/// `ls` at `surf`; `None` where the BSDF is zero. Always inlined: its
+/// result, returned through memory, stalled the batch's shadow queue.
+#[inline(always)]
 fn light_contribution(surf: &Surface<'_>, ls: &LightSample) -> Option<(Ray, Vec3)> {
     let f = surf.bsdf.eval_cos(surf.si.wo, ls.wi);
     if f == Vec3::ZERO {
