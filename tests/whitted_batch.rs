@@ -310,6 +310,55 @@ fn batch_equals_the_reference_sample_by_sample() {
     }
 }
 
+/// The batch shades camera samples two at a time: batches of odd length (a
+/// sample left alone at the end) and pairs in which either sample, or both,
+/// end at a miss instead of a vertex give the reference's values too.
+#[test]
+fn batch_pairs_and_odd_lengths_equal_the_reference() {
+    let (s, w) = (scene(6), Whitted::new(None));
+    let scene_rays = rays(40);
+    // A ray the other way leaves the scene at once.
+    let miss = Ray::new(EYE, -(LOOK_AT - EYE).normalize());
+    // Pairs (hit, miss), (miss, hit), (miss, miss), (hit, hit), then one alone.
+    let picks = [1, 0, 0, 1, 0, 0, 1, 1, 1];
+    let seen = trace_both(&s, Backend::Bvh, &w, &scene_rays).reference;
+    let mut hitting = scene_rays
+        .iter()
+        .zip(&seen)
+        .filter(|&(_, l)| *l != s.background)
+        .map(|(r, _)| *r);
+    let mixed: Vec<Ray> = picks
+        .iter()
+        .map(|&hit| {
+            if hit == 1 {
+                hitting.next().unwrap()
+            } else {
+                miss
+            }
+        })
+        .collect();
+    for rays in [&mixed[..], &scene_rays[..39], &scene_rays[..1]] {
+        let t = trace_both(&s, Backend::Bvh, &w, rays);
+        for (i, (r, b)) in t.reference.iter().zip(&t.batch).enumerate() {
+            let bits = |v: &Vec3| v.to_array().map(f32::to_bits);
+            assert_eq!(
+                bits(r),
+                bits(b),
+                "{} rays, sample {i}: {r} vs {b}",
+                rays.len()
+            );
+        }
+        assert_eq!(t.batch_stats.rays, t.reference_stats.rays);
+    }
+    // The mixed batch has what it claims: its misses see the background,
+    // its hits something else.
+    let t = trace_both(&s, Backend::Bvh, &w, &mixed);
+    for (k, &hit) in picks.iter().enumerate() {
+        let l = t.reference[k];
+        assert_eq!(l != s.background, hit == 1, "sample {k}: {l}");
+    }
+}
+
 /// The reference's values for `rays(150)` on `scene` (BVH).
 fn reference(scene: &Scene, whitted: &Whitted) -> Vec<Vec3> {
     trace_both(scene, Backend::Bvh, whitted, &rays(150)).reference

@@ -413,14 +413,24 @@ fn sample_lights(
         return;
     }
     for light in 0..ctx.lights.len() {
-        let Some(ls) = ctx.lights.sample_li(light, surf.si.p, rng.next_2d()) else {
-            continue;
-        };
-        if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
-            continue;
+        if let Some(ls) = light_sample(ctx, light, surf, rng) {
+            add(ls);
         }
-        add(ls);
     }
+}
+
+/// One sample of light `light` at `surf` (one 2D sample drawn from `rng`),
+/// if it is usable: a positive pdf and some radiance.
+#[inline(always)]
+fn light_sample(
+    ctx: &RenderContext<'_>,
+    light: usize,
+    surf: &Surface<'_>,
+    rng: &mut Rng,
+) -> Option<LightSample> {
+    let ls = ctx.lights.sample_li(light, surf.si.p, rng.next_2d())?;
+    let usable = !(ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO);
+    usable.then_some(ls)
 }
 
 /// The shadow ray and the radiance it brings if unoccluded, for light sample
@@ -516,18 +526,29 @@ impl Whitted {
         hits.resize(n, None);
         stats.rays += n as u64;
         ctx.accel.intersect_batch(&rays[..n], hits, true);
-        // ---- Each hit as the reference shades it, its shadow rays queued
-        for (i, &hit) in hits.iter().enumerate() {
-            let rng = &mut rngs[i];
-            out[i] = self.reach(ctx, Branch::camera(rays[i]), hit, stats, |v, _| {
-                shade_direct(ctx, v.surf, rng, |ray, c| shadows.push(i, ray, c));
-                if self.has_work_to_finish(ctx, v) {
-                    let mut tree = spare_trees.pop().unwrap_or_default();
-                    let throughput = self.finish(ctx, v, rng, &mut tree);
-                    trees.push((i, throughput, tree));
-                }
-                local_light(ctx, v.surf)
-            });
+        // ---- Each hit as the reference shades it, its shadow rays queued;
+        // two samples at a time, interleaved (see `shade_camera_pair`)
+        let mut pending = Pending {
+            shadows,
+            trees,
+            spare_trees,
+        };
+        let mut i = 0;
+        while i < n {
+            if i + 1 < n {
+                let (head, tail) = rngs[i..].split_at_mut(1);
+                let (ra, rb) = (&mut head[0], &mut tail[0]);
+                let (a, b) =
+                    self.shade_two(ctx, [i, i + 1], rays, hits, [ra, rb], stats, &mut pending);
+                (out[i], out[i + 1]) = (a, b);
+                i += 2;
+            } else {
+                let rng = &mut rngs[i];
+                out[i] = self.reach(ctx, Branch::camera(rays[i]), hits[i], stats, |v, _| {
+                    self.shade_camera_vertex(ctx, i, v, rng, &mut pending)
+                });
+                i += 1;
+            }
         }
         // ---- All shadow rays in one batch
         shadows.trace(ctx, stats, out);
@@ -537,6 +558,129 @@ impl Whitted {
             tree.reset();
             spare_trees.push(tree);
         }
+    }
+}
+
+/// Where the batch's camera vertices leave their work: shadow rays to trace
+/// and trees of specular branches to follow.
+struct Pending<'q> {
+    shadows: &'q mut ShadowQueue,
+    trees: &'q mut Vec<(usize, Vec3, RayTree)>,
+    spare_trees: &'q mut Vec<RayTree>,
+}
+
+impl Whitted {
+    /// The radiance camera vertex `v` of sample `i` gathers itself (emission
+    /// and ambient), its shadow rays and specular branches left in `pending`:
+    /// the reference's `shade` without the rays it traces.
+    #[inline(always)]
+    fn shade_camera_vertex(
+        &self,
+        ctx: &RenderContext<'_>,
+        i: usize,
+        v: &Vertex<'_, '_>,
+        rng: &mut Rng,
+        pending: &mut Pending<'_>,
+    ) -> Vec3 {
+        shade_direct(ctx, v.surf, rng, |ray, c| pending.shadows.push(i, ray, c));
+        self.finish_camera_vertex(ctx, i, v, rng, pending);
+        local_light(ctx, v.surf)
+    }
+
+    /// `finish` for camera vertex `v` of sample `i`, where there is work to
+    /// finish: its throughput and branches are left in `pending`.
+    #[inline(always)]
+    fn finish_camera_vertex(
+        &self,
+        ctx: &RenderContext<'_>,
+        i: usize,
+        v: &Vertex<'_, '_>,
+        rng: &mut Rng,
+        pending: &mut Pending<'_>,
+    ) {
+        if self.has_work_to_finish(ctx, v) {
+            let mut tree = pending.spare_trees.pop().unwrap_or_default();
+            let throughput = self.finish(ctx, v, rng, &mut tree);
+            pending.trees.push((i, throughput, tree));
+        }
+    }
+
+    /// Samples `i[0]` and `i[1]` as [`shade_camera_vertex`](Self::shade_camera_vertex)
+    /// shades them one after the other, with the same values: where both
+    /// camera rays reach a vertex, their surfaces are built back to back and
+    /// their light samples drawn and evaluated side by side
+    /// ([`shade_camera_pair`](Self::shade_camera_pair)). One sample's
+    /// arithmetic is a chain of dependent square roots and divisions, and the
+    /// other sample's independent chain fills its waits.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn shade_two(
+        &self,
+        ctx: &RenderContext<'_>,
+        i: [usize; 2],
+        rays: &[Ray],
+        hits: &[Option<Hit>],
+        [ra, rb]: [&mut Rng; 2],
+        stats: &mut RenderStats,
+        pending: &mut Pending<'_>,
+    ) -> (Vec3, Vec3) {
+        let camera = |k: usize| Branch::camera(rays[i[k]]);
+        let mut lb = None;
+        let la = self.reach(ctx, camera(0), hits[i[0]], stats, |va, stats| {
+            let mut la = None;
+            lb = Some(self.reach(ctx, camera(1), hits[i[1]], stats, |vb, _| {
+                let (a, b) =
+                    self.shade_camera_pair(ctx, i, [va, vb], [&mut *ra, &mut *rb], pending);
+                la = Some(a);
+                b
+            }));
+            // Sample 1 ended without a vertex to shade: sample 0 alone.
+            la.unwrap_or_else(|| self.shade_camera_vertex(ctx, i[0], va, ra, pending))
+        });
+        // Sample 0 ended without a vertex to shade: sample 1 alone.
+        let lb = lb.unwrap_or_else(|| {
+            self.reach(ctx, camera(1), hits[i[1]], stats, |vb, _| {
+                self.shade_camera_vertex(ctx, i[1], vb, rb, pending)
+            })
+        });
+        (la, lb)
+    }
+
+    /// [`shade_camera_vertex`](Self::shade_camera_vertex) for the vertices of
+    /// samples `i[0]` and `i[1]`, interleaved: each draws from its own stream
+    /// in the reference's order, and each sample's shadow rays are queued in
+    /// its own order, so both get the values the one-at-a-time steps give.
+    #[inline(always)]
+    fn shade_camera_pair(
+        &self,
+        ctx: &RenderContext<'_>,
+        i: [usize; 2],
+        [va, vb]: [&Vertex<'_, '_>; 2],
+        [ra, rb]: [&mut Rng; 2],
+        pending: &mut Pending<'_>,
+    ) -> (Vec3, Vec3) {
+        let surfs = [va.surf, vb.surf];
+        let smooth = surfs.map(|s| s.bsdf.has_smooth());
+        for light in 0..ctx.lights.len() {
+            // ---- Both light samples, then both contributions
+            let sa = smooth[0]
+                .then(|| light_sample(ctx, light, va.surf, ra))
+                .flatten();
+            let sb = smooth[1]
+                .then(|| light_sample(ctx, light, vb.surf, rb))
+                .flatten();
+            let ca = sa.and_then(|ls| light_contribution(va.surf, &ls));
+            let cb = sb.and_then(|ls| light_contribution(vb.surf, &ls));
+            if let Some((ray, c)) = ca {
+                pending.shadows.push(i[0], ray, c);
+            }
+            if let Some((ray, c)) = cb {
+                pending.shadows.push(i[1], ray, c);
+            }
+        }
+        self.finish_camera_vertex(ctx, i[0], va, ra, pending);
+        self.finish_camera_vertex(ctx, i[1], vb, rb, pending);
+        (local_light(ctx, va.surf), local_light(ctx, vb.surf))
     }
 }
 
