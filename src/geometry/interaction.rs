@@ -133,12 +133,6 @@ pub fn interaction(
 /// is the one in whose frame `hit` was found (world space, with its shutter time).
 /// Never panics on degenerate input: zero-area triangles and points at the sphere's
 /// centre fall back to an arbitrary but unit normal and a tangent frame around it.
-///
-/// Inlined into its one caller on the render path (`surface_at_footprint`):
-/// returned through memory, the interaction was copied into the surface with
-/// wide loads of the narrow stores that had just written it, a stall that
-/// showed in profiles.
-#[inline]
 pub fn interaction_with(
     shape: &Shape,
     instance: &Instance,
