@@ -481,7 +481,8 @@ impl Integrator for Whitted {
         self.li_reference(ctx, ray, rng, stats)
     }
 
-    /// Camera rays as one coherent packet, then all their shadow rays as one
+    /// Camera rays as one coherent packet, their hits shaded two samples at a
+    /// time (interleaved, see `shade_two`), then all their shadow rays as one
     /// batch; specular branches continue sample by sample. The steps are the
     /// reference's, and each sample draws from its own stream in the order
     /// [`li_reference`](Whitted::li_reference) does, so the values are the same.
