@@ -74,6 +74,7 @@ impl Whitted {
             tree.reset();
             spare_trees.push(tree);
         }
+        scratch.trim();
     }
 }
 
@@ -221,7 +222,26 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<BatchScratch> = std::cell::RefCell::default();
 }
 
+/// Entries each of the scratch's lists keeps room for between batches: a
+/// batch is a few pixels' samples, so this covers every ordinary render, and
+/// the one huge batch of a render with an extreme spp does not stay
+/// allocated for the rest of the thread's life.
+const KEPT_CAPACITY: usize = 4096;
+
 impl BatchScratch {
+    /// Gives back what exceeds [`KEPT_CAPACITY`] (the lists are empty here).
+    fn trim(&mut self) {
+        self.hits.shrink_to(KEPT_CAPACITY);
+        self.shadows.rays.shrink_to(KEPT_CAPACITY);
+        self.shadows.gains.shrink_to(KEPT_CAPACITY);
+        self.shadows.blocked.shrink_to(KEPT_CAPACITY);
+        self.trees.shrink_to(KEPT_CAPACITY);
+        self.spare_trees.truncate(KEPT_CAPACITY);
+        for tree in &mut self.spare_trees {
+            tree.stack.shrink_to(KEPT_CAPACITY);
+        }
+    }
+
     /// Runs `f` on this thread's scratch, or on a fresh one should the
     /// thread's be in use already (a batch started from inside another, which
     /// Ember never does) or gone (the thread is exiting).
@@ -276,5 +296,39 @@ impl ShadowQueue {
             }
         }
         self.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A huge batch's room is given back after it; an ordinary batch's is kept.
+    #[test]
+    fn scratch_keeps_ordinary_room_only() {
+        let mut s = BatchScratch::default();
+        let huge = 10 * KEPT_CAPACITY;
+        s.hits.reserve(huge);
+        s.shadows.rays.reserve(huge);
+        s.shadows.gains.reserve(huge);
+        s.shadows.blocked.reserve(huge);
+        s.trees.reserve(huge);
+        let mut tree = RayTree::default();
+        tree.stack.reserve(huge);
+        s.spare_trees = (0..huge).map(|_| RayTree::default()).collect();
+        s.spare_trees[0] = tree;
+        s.trim();
+        assert!(s.hits.capacity() <= KEPT_CAPACITY);
+        assert!(s.shadows.rays.capacity() <= KEPT_CAPACITY);
+        assert!(s.shadows.gains.capacity() <= KEPT_CAPACITY);
+        assert!(s.shadows.blocked.capacity() <= KEPT_CAPACITY);
+        assert!(s.trees.capacity() <= KEPT_CAPACITY);
+        assert_eq!(s.spare_trees.len(), KEPT_CAPACITY);
+        assert!(s.spare_trees[0].stack.capacity() <= KEPT_CAPACITY);
+        // Ordinary batches keep their room.
+        s.hits.reserve(100);
+        let kept = s.hits.capacity();
+        s.trim();
+        assert_eq!(s.hits.capacity(), kept);
     }
 }
