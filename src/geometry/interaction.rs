@@ -53,6 +53,7 @@ impl SurfaceInteraction {
     }
 
     /// A ray leaving the surface along world direction `w` (origin offset by `eps`).
+    #[inline]
     pub fn spawn_ray(&self, w: Vec3, eps: f32, time: f32) -> Ray {
         Ray {
             origin: self.offset_origin(w, eps),
@@ -71,6 +72,7 @@ impl SurfaceInteraction {
     /// direction would meet the light elsewhere, and at grazing emission angles
     /// hit the emitter's own surface before `t_max` (a visible darkening of
     /// next-event estimation near small lights).
+    #[inline]
     pub fn spawn_ray_to(&self, target: Vec3, eps: f32, time: f32) -> Ray {
         let origin = self.offset_origin(target - self.p, eps);
         let d = target - origin;
@@ -168,7 +170,16 @@ pub fn interaction_with(
     } else {
         xf.transform_point3(local.p)
     };
-    let mut ng = safe_normalize(normal_xf * Vec3A::from(local.ng), Vec3::Z);
+    // Normals to world space (the identity's product is skipped: it changes
+    // nothing but the sign of zero components).
+    let to_world_normal = |n: Vec3| {
+        if identity {
+            n
+        } else {
+            Vec3::from(normal_xf * Vec3A::from(n))
+        }
+    };
+    let mut ng = safe_normalize(to_world_normal(local.ng), Vec3::Z);
     // Bounce and shadow rays carry unit directions already: skip the sqrt.
     let len2 = ray.dir.length_squared();
     let dir = if (len2 - 1.0).abs() < 1e-6 {
@@ -181,13 +192,14 @@ pub fn interaction_with(
     if !front_face {
         ng = -ng;
     }
-    let mut ns = match local.ns {
-        Some(n) => safe_normalize(normal_xf * Vec3A::from(n), ng),
+    // Without a shading normal of its own, `ns` is `ng`: already on its side.
+    let ns = match local.ns {
+        Some(n) => {
+            let ns = safe_normalize(to_world_normal(n), ng);
+            if ns.dot(ng) < 0.0 { -ns } else { ns }
+        }
         None => ng,
     };
-    if ns.dot(ng) < 0.0 {
-        ns = -ns;
-    }
     SurfaceInteraction {
         p,
         ng,
@@ -229,8 +241,8 @@ fn inverse_and_normal_matrix(xf: &Affine3A) -> (Affine3A, Mat3A) {
     }
 }
 
-fn safe_normalize(v: Vec3A, fallback: Vec3) -> Vec3 {
-    fast::try_normalize(Vec3::from(v)).unwrap_or(fallback)
+fn safe_normalize(v: Vec3, fallback: Vec3) -> Vec3 {
+    fast::try_normalize(v).unwrap_or(fallback)
 }
 
 fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Local {

@@ -345,6 +345,12 @@ impl RayTree {
             throughput,
         });
     }
+
+    /// Empties the tree for another sample, keeping the stack's capacity.
+    fn reset(&mut self) {
+        self.stack.clear();
+        self.accepted = 0;
+    }
 }
 
 /// The rays leaving `surf` by reflection or refraction (mirror, dielectric,
@@ -407,19 +413,30 @@ fn sample_lights(
         return;
     }
     for light in 0..ctx.lights.len() {
-        let Some(ls) = ctx.lights.sample_li(light, surf.si.p, rng.next_2d()) else {
-            continue;
-        };
-        if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
-            continue;
+        if let Some(ls) = light_sample(ctx, light, surf, rng) {
+            add(ls);
         }
-        add(ls);
     }
 }
 
+/// One sample of light `light` at `surf` (one 2D sample drawn from `rng`),
+/// if it is usable: a positive pdf and some radiance.
+#[inline(always)]
+fn light_sample(
+    ctx: &RenderContext<'_>,
+    light: usize,
+    surf: &Surface<'_>,
+    rng: &mut Rng,
+) -> Option<LightSample> {
+    let ls = ctx.lights.sample_li(light, surf.si.p, rng.next_2d())?;
+    let usable = !(ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO);
+    usable.then_some(ls)
+}
+
 /// The shadow ray and the radiance it brings if unoccluded, for light sample
-/// `ls` at `surf`; `None` where the BSDF is zero.
-#[inline]
+/// `ls` at `surf`; `None` where the BSDF is zero. Always inlined: its
+/// result, returned through memory, stalled the batch's shadow queue.
+#[inline(always)]
 fn light_contribution(surf: &Surface<'_>, ls: &LightSample) -> Option<(Ray, Vec3)> {
     let f = surf.bsdf.eval_cos(surf.si.wo, ls.wi);
     if f == Vec3::ZERO {
@@ -449,8 +466,10 @@ pub fn background_uv(tex: &Texture, screen: Vec2) -> Vec2 {
 }
 
 // ---------------------------------------------------------------------------
-// The batch renders run: the same steps over many samples
+// The batch renders run: the same steps over many samples (in `batch`)
 // ---------------------------------------------------------------------------
+
+mod batch;
 
 impl Integrator for Whitted {
     /// The reference, [`Whitted::li_reference`].
@@ -464,10 +483,13 @@ impl Integrator for Whitted {
         self.li_reference(ctx, ray, rng, stats)
     }
 
-    /// Camera rays as one coherent packet, then all their shadow rays as one
+    /// Camera rays as one coherent packet, their hits shaded two samples at a
+    /// time (interleaved, see `shade_two`), then all their shadow rays as one
     /// batch; specular branches continue sample by sample. The steps are the
     /// reference's, and each sample draws from its own stream in the order
     /// [`li_reference`](Whitted::li_reference) does, so the values are the same.
+    /// The batch's lists live in a per-thread scratch (`batch::BatchScratch`),
+    /// reused from one batch to the next.
     fn li_batch(
         &self,
         ctx: &RenderContext<'_>,
@@ -476,61 +498,6 @@ impl Integrator for Whitted {
         stats: &mut RenderStats,
         out: &mut [Vec3],
     ) {
-        let n = rays.len().min(rngs.len()).min(out.len());
-        // ---- Camera rays, one coherent packet
-        let mut hits = vec![None; n];
-        stats.rays += n as u64;
-        ctx.accel.intersect_batch(&rays[..n], &mut hits, true);
-        // ---- Each hit as the reference shades it, its shadow rays queued
-        let mut shadows = ShadowQueue::default();
-        let mut trees = Vec::with_capacity(n);
-        for (i, hit) in hits.into_iter().enumerate() {
-            let rng = &mut rngs[i];
-            out[i] = self.reach(ctx, Branch::camera(rays[i]), hit, stats, |v, _| {
-                shade_direct(ctx, v.surf, rng, |ray, c| shadows.push(i, ray, c));
-                if self.has_work_to_finish(ctx, v) {
-                    let mut tree = RayTree::default();
-                    let throughput = self.finish(ctx, v, rng, &mut tree);
-                    trees.push((i, throughput, tree));
-                }
-                local_light(ctx, v.surf)
-            });
-        }
-        // ---- All shadow rays in one batch
-        shadows.trace(ctx, stats, out);
-        // ---- Each sample's tree of specular branches
-        for (i, throughput, mut tree) in trees {
-            out[i] = throughput * out[i] + self.trace_tree(ctx, &mut tree, &mut rngs[i], stats);
-        }
-    }
-}
-
-/// The shadow rays of a batch, each with the sample it belongs to and the
-/// radiance it brings that sample if unoccluded.
-#[derive(Default)]
-struct ShadowQueue {
-    rays: Vec<Ray>,
-    /// `(sample, radiance)`, one per ray.
-    gains: Vec<(usize, Vec3)>,
-}
-
-impl ShadowQueue {
-    fn push(&mut self, sample: usize, ray: Ray, radiance: Vec3) {
-        self.rays.push(ray);
-        self.gains.push((sample, radiance));
-    }
-
-    /// Traces every queued ray as one batch and adds each unoccluded one's
-    /// radiance to `out[sample]`, in the order they were queued (per sample,
-    /// the order in which the reference adds them).
-    fn trace(&self, ctx: &RenderContext<'_>, stats: &mut RenderStats, out: &mut [Vec3]) {
-        let mut blocked = vec![false; self.rays.len()];
-        stats.rays += self.rays.len() as u64;
-        ctx.accel.occluded_batch(&self.rays, &mut blocked, true);
-        for (&(i, c), &b) in self.gains.iter().zip(&blocked) {
-            if !b {
-                out[i] += c;
-            }
-        }
+        batch::BatchScratch::with(|scratch| self.trace_batch(ctx, rays, rngs, stats, out, scratch));
     }
 }
