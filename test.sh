@@ -5,3 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")"
 cargo test
 cargo test --no-default-features
+# Every intra-doc link resolves (the docs state the guarantees; a dead link hides one).
+RUSTDOCFLAGS="-D warnings" cargo doc --no-deps

@@ -9,7 +9,7 @@
 //! own PCG32 stream `Rng::new(hash(seed, x, y), i)`. Sample 0 of every pixel is
 //! the pixel centre, so a 1-spp render traces rays through pixel centres as the
 //! course asks (whatever the spp, nothing needs to know it in advance). Any range
-//! of sample indices can therefore be rendered on its own ([`render_samples`]):
+//! of sample indices can therefore be rendered on its own ([`SampleJob::render`]):
 //! passes, shards and resumed renders are ranges `[a, b)`. Tiles accumulate into
 //! private [`FilmTile`]s whose fixed-point sums add exactly, so the image is
 //! bit-identical for the same seed whatever the number of threads, passes or shards.

@@ -39,7 +39,7 @@ pub struct BruteForce {
 }
 
 impl BruteForce {
-    /// Checks the input with [`check_shape`](super::validate::check_shape) and [`check_instance`](super::validate::check_instance) and stores
+    /// Checks the input with [`super::validate::check_shape`] and [`super::validate::check_instance`] and stores
     /// it. Degenerate (zero-area) triangles are accepted and never hit.
     pub fn new(shapes: &[Shape], instances: &[Instance]) -> Result<Self, AccelError> {
         let protos = shapes

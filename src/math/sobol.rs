@@ -32,7 +32,7 @@ pub fn sobol0(i: u32) -> u32 {
 
 /// Sobol dimension 1 of index `i`, as a 32-bit binary fraction: the XOR of the
 /// generator columns of `i`'s set bits, looked up a byte at a time
-/// ([`SOBOL_DIM1_BYTES`]) since scrambled indices have all 32 bits in use.
+/// (`SOBOL_DIM1_BYTES`) since scrambled indices have all 32 bits in use.
 #[inline]
 pub fn sobol1(i: u32) -> u32 {
     let t = &SOBOL_DIM1_BYTES;

@@ -1,5 +1,5 @@
 //! Scene loading entry point: XML → nodes ([`super::xml`]) → typed scene
-//! ([`super::build`]), or a bare `.obj`/`.ply` mesh framed by [`super::bare`].
+//! (`super::build`), or a bare `.obj`/`.ply` mesh framed by `super::bare`.
 //! See `../shared/scene-format.md` for the format.
 
 use super::error::Location;

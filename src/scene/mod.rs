@@ -1,7 +1,7 @@
 //! The plain scene description that the loader produces and the renderer reads.
 //! Nothing here knows about XML; every index is valid (the loader checks them).
 //!
-//! Loading ([`load`]) runs in two stages: [`xml`] turns the file into a node tree
+//! Loading ([`load()`]) runs in two stages: [`xml`] turns the file into a node tree
 //! that remembers line and column of every element, attribute and text run;
 //! `build` and its element modules (`camera`, `lights`, `materials`, `textures`,
 //! `transform`, `mesh`, `objects`) read that tree through typed getters that

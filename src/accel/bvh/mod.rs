@@ -5,7 +5,7 @@
 //! BVH whose triangles remember their instance: a scene of many overlapping
 //! parts (the Audi TT is 393 meshes under one transform) then costs one
 //! traversal instead of one per overlapping part. Every other shape gets one
-//! object-space BVH ([`mesh::MeshBvh`]) shared by all its instances; spheres
+//! object-space BVH (`mesh::MeshBvh`) shared by all its instances; spheres
 //! are tested analytically. Top level: a BVH over the instances' world boxes
 //! (a moving instance's box is the union of its boxes at shutter times 0 and 1,
 //! exact for linear translation). A visited instance maps the ray into object

@@ -10,11 +10,11 @@
 //! made `tests::wrapper::direct_geometry_reports_invalid_instance_id` segfault
 //! on 4.4: the stray store landed in the test's stack frame.
 //!
-//! So every query hands Embree a [`RayHitSlot`] / [`RayHit16Slot`]: the header's
+//! So every query hands Embree a `RayHitSlot` / `RayHit16Slot`: the header's
 //! struct followed by spare room for `instPrimID` at the header's instance level
 //! count. The fields Ember reads (`tfar`, `u`, `v`, `primID`, `geomID`,
 //! `instID[0]`) sit at the same offsets in every Embree 3 and 4 layout (pinned by
-//! the tests below). And before the first device is handed out, [`check`] traces
+//! the tests below). And before the first device is handed out, `check` traces
 //! one ray of each kind through an instance into buffers with a large guard and
 //! measures how far the library writes: a library that writes past the spare
 //! room (say, one built with more instance levels than the header declares) is

@@ -18,7 +18,7 @@
 //!   (the `t` error below within tolerance and both hit records consistent),
 //!   which is legitimate on shared edges and coplanar overlapping faces;
 //! * `consistent ≥ 0.999`: a hit record's primitive and barycentrics describe
-//!   a point on the ray (see [`geometry::hit_error`], tolerance 1e-3); this
+//!   a point on the ray (see `geometry::hit_error`, tolerance 1e-3); this
 //!   catches wrong primitive or instance ids and barycentric conventions,
 //!   which a comparison of `t` alone would miss;
 //! * `max_rel_t_err ≤ 1e-3`, over rays where both hit the same primitive: the
