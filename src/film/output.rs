@@ -204,8 +204,8 @@ fn check_folder(dir: &Path, path: &Path) -> Result<(), OutputError> {
             message: message.into(),
         });
     }
-    let probe = Staged::new(temp_path(path), path);
-    fs::File::create_new(&probe.tmp).map_err(|error| OutputError::Io {
+    // Dropped at once: the probe file is removed again.
+    let _probe = Staged::create(temp_path(path), path).map_err(|error| OutputError::Io {
         path: dir.to_path_buf(),
         error,
     })?;
@@ -411,7 +411,7 @@ fn stage_exr(
     note: Option<&str>,
 ) -> Result<Staged, OutputError> {
     use exr::prelude::{AttributeValue, Image, SpecificChannels, Text, WritableImage};
-    stage_path(path, |tmp| {
+    stage(path, |file| {
         let w = width as usize;
         let channels = SpecificChannels::rgb(|exr::math::Vec2(x, y)| {
             let p: Vec3 = pixels[y * w + x];
@@ -428,12 +428,19 @@ fn stage_exr(
         }
         // Chunks compressed on several threads land in the file in the order
         // they finish; one thread writes the same bytes every time.
-        image
-            .write()
-            .non_parallel()
-            .to_file(tmp)
-            .map_err(|e| e.to_string())
+        write_exr_to(file, |w| image.write().non_parallel().to_buffered(w))
     })
+}
+
+/// Runs the EXR writer `write` on `file`'s handle, buffered (never by name,
+/// see `Staged::create`).
+fn write_exr_to(
+    file: &mut fs::File,
+    write: impl FnOnce(&mut std::io::BufWriter<&mut fs::File>) -> exr::error::UnitResult,
+) -> Result<(), String> {
+    let mut buffered = std::io::BufWriter::new(file);
+    write(&mut buffered).map_err(|e| e.to_string())?;
+    buffered.flush().map_err(|e| e.to_string())
 }
 
 /// Writes linear RGB as a 16-bit half-float EXR, atomically: half the size of
@@ -453,18 +460,15 @@ pub fn write_exr_half(
             f16::from_f32(x.clamp(-65504.0, 65504.0))
         }
     };
-    stage_path(path, |tmp| {
+    stage(path, |file| {
         let w = width as usize;
         let channels = SpecificChannels::rgb(|exr::math::Vec2(x, y)| {
             let p: Vec3 = pixels[y * w + x];
             (half(p.x), half(p.y), half(p.z))
         });
         // One thread, for reproducible bytes (see `stage_exr`).
-        Image::from_channels((w, height as usize), channels)
-            .write()
-            .non_parallel()
-            .to_file(tmp)
-            .map_err(|e| e.to_string())
+        let image = Image::from_channels((w, height as usize), channels);
+        write_exr_to(file, |w| image.write().non_parallel().to_buffered(w))
     })?
     .commit()
     .map(drop)
@@ -521,16 +525,12 @@ pub fn remove_temporaries() -> usize {
 }
 
 /// Removes every live temporary file and exits with `code`, holding the list's
-/// lock until the process is gone: no file can be staged (registered) after
-/// the removal, so the only files that can survive are ones being created in
-/// the instant between their registration and their creation. For a second
-/// Ctrl-C (`job::signals`), which must exit at once.
+/// lock until the process is gone. Temporary files are created only under that
+/// lock (`Staged::create`) and written only through their handles, so none can
+/// appear or reappear after the removal: writers still running write into
+/// unlinked files. For a second Ctrl-C (`job::signals`), which must exit at once.
 pub fn remove_temporaries_and_exit(code: i32) -> ! {
     let list = live();
-    for p in list.iter() {
-        let _ = fs::remove_file(p);
-    }
-    // Files still being created while we removed: one more pass.
     for p in list.iter() {
         let _ = fs::remove_file(p);
     }
@@ -564,13 +564,20 @@ struct Staged {
 }
 
 impl Staged {
-    /// Registers `tmp` as live before anything creates it.
-    fn new(tmp: PathBuf, dest: &Path) -> Self {
-        live().push(tmp.clone());
-        Staged {
+    /// Creates the new, empty file `tmp` and registers it as live, both while
+    /// holding the registry's lock: [`remove_temporaries_and_exit`] takes that
+    /// lock for good, so no file can appear after its removal pass. Everything
+    /// written afterwards goes through the returned handle, never by name, so
+    /// a file removed by an exit path stays removed.
+    fn create(tmp: PathBuf, dest: &Path) -> std::io::Result<(Self, fs::File)> {
+        let mut list = live();
+        let file = fs::File::create_new(&tmp)?;
+        list.push(tmp.clone());
+        let staged = Staged {
             tmp,
             dest: dest.to_path_buf(),
-        }
+        };
+        Ok((staged, file))
     }
 
     /// Renames the file to its destination.
@@ -610,18 +617,6 @@ fn stage(
     path: &Path,
     write: impl FnOnce(&mut fs::File) -> Result<(), String>,
 ) -> Result<Staged, OutputError> {
-    stage_path(path, |tmp| {
-        let mut file = fs::File::create_new(tmp).map_err(|e| e.to_string())?;
-        write(&mut file)?;
-        file.sync_all().map_err(|e| e.to_string())
-    })
-}
-
-/// Lets `write` create and fill the temporary file at the given path.
-fn stage_path(
-    path: &Path,
-    write: impl FnOnce(&Path) -> Result<(), String>,
-) -> Result<Staged, OutputError> {
     let dir = parent_folder(path);
     if !dir.is_dir() {
         return Err(OutputError::Refused {
@@ -629,11 +624,14 @@ fn stage_path(
             message: "output folder does not exist".into(),
         });
     }
-    let staged = Staged::new(temp_path(path), path);
-    write(&staged.tmp).map_err(|message| OutputError::Encode {
+    let encode = |message| OutputError::Encode {
         path: path.to_path_buf(),
         message,
-    })?;
+    };
+    let (staged, mut file) =
+        Staged::create(temp_path(path), path).map_err(|e| encode(e.to_string()))?;
+    write(&mut file).map_err(encode)?;
+    file.sync_all().map_err(|e| encode(e.to_string()))?;
     Ok(staged)
 }
 
