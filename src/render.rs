@@ -286,12 +286,14 @@ impl SampleJob<'_> {
         on_tile: &(dyn Fn() + Sync),
     ) -> Option<RenderStats> {
         let tiles = film.tiles(TILE_SIZE);
+        // Once per range, not per tile: it looks at every object.
+        let dims = SampledDims::of(self.cam, self.ctx.scene);
         let results: Option<Vec<(FilmTile, RenderStats)>> = pool.install(|| {
             tiles
                 .par_iter()
                 .map(|&rect| {
                     let mut tile = film.tile(rect);
-                    let stats = render_tile(self, samples.clone(), &mut tile, stop)?;
+                    let stats = render_tile(self, dims, samples.clone(), &mut tile, stop)?;
                     on_tile();
                     Some((tile, stats))
                 })
@@ -412,11 +414,12 @@ pub fn camera_sample_of(h: u64, i: u32, dims: SampledDims) -> (CameraSample, u64
     (CameraSample { film, lens, time }, path_seed)
 }
 
-/// Renders samples `samples` of every pixel of `tile.rect`; `None` when `stop`
-/// was raised. Every sample's path has a stream of its own, so the image depends
+/// Renders samples `samples` of every pixel of `tile.rect`, drawing the camera
+/// dimensions `dims`; `None` when `stop` was raised. Every sample's path has a stream of its own, so the image depends
 /// neither on the thread count nor on how the integrator batches rays.
 fn render_tile(
     job: &SampleJob<'_>,
+    dims: SampledDims,
     samples: Range<u32>,
     tile: &mut FilmTile,
     stop: &AtomicBool,
@@ -424,7 +427,6 @@ fn render_tile(
     let mut stats = RenderStats::default();
     let mut batch = SampleBatch::default();
     let rect = tile.rect;
-    let dims = SampledDims::of(job.cam, job.ctx.scene);
     for y in rect.y0..rect.y1 {
         for x in rect.x0..rect.x1 {
             if stop.load(Ordering::Relaxed) {
