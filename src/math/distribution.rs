@@ -217,6 +217,7 @@ impl AliasTable {
     }
 
     /// Picks an index for `u` in [0, 1); returns `(index, pmf(index))`.
+    #[inline]
     pub fn sample(&self, u: f32) -> (usize, f32) {
         let n = self.prob.len();
         let scaled = u * n as f32;
@@ -234,54 +235,27 @@ impl AliasTable {
         self.pmf[i]
     }
 
-    /// [`sample`](Self::sample) for each of 16 lanes: `(indices, pmfs)`, the
-    /// same numbers lane by lane (the same operations, without a branch).
+    /// [`sample`](Self::sample) for each of 16 lanes: `(indices, pmfs)`.
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // one index walks several lane arrays
     pub fn sample_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
-        let n = self.prob.len();
         let mut index = [0u32; LANES];
         let mut pmf = F32s::splat(0.0);
-        for l in 0..LANES {
-            let scaled = u.0[l] * n as f32;
-            let i = (scaled as usize).min(n - 1);
-            let frac = scaled - i as f32;
-            let j = if frac < self.prob[i] {
-                i as u32
-            } else {
-                self.alias[i]
-            };
-            index[l] = j;
-            pmf.0[l] = self.pmf[j as usize];
+        for ((j, p), &u) in index.iter_mut().zip(&mut pmf.0).zip(&u.0) {
+            let (i, q) = self.sample(u);
+            (*j, *p) = (i as u32, q);
         }
         (index, pmf)
     }
 
     /// [`sample_remapped`](Self::sample_remapped) for each of 16 lanes:
-    /// `(indices, remapped numbers)`, the same numbers lane by lane.
+    /// `(indices, remapped numbers)`.
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)] // one index walks several lane arrays
     pub fn sample_remapped_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
-        let n = self.prob.len();
         let mut index = [0u32; LANES];
         let mut remapped = F32s::splat(0.0);
-        for l in 0..LANES {
-            let scaled = u.0[l] * n as f32;
-            let i = (scaled as usize).min(n - 1);
-            let frac = (scaled - i as f32).clamp(0.0, 1.0);
-            let p = self.prob[i];
-            let stay = frac < p;
-            index[l] = if stay { i as u32 } else { self.alias[i] };
-            let r = if stay {
-                frac / p
-            } else {
-                (frac - p) / (1.0 - p)
-            };
-            remapped.0[l] = if r.is_finite() {
-                r.clamp(0.0, 1.0 - f32::EPSILON)
-            } else {
-                0.5
-            };
+        for ((j, r), &u) in index.iter_mut().zip(&mut remapped.0).zip(&u.0) {
+            let (i, _, q) = self.sample_remapped(u);
+            (*j, *r) = (i as u32, q);
         }
         (index, remapped)
     }
@@ -289,6 +263,7 @@ impl AliasTable {
     /// Like [`sample`](Self::sample), and also returns `u` remapped to a fresh
     /// uniform number in [0, 1) (independent of the pick), so one random number
     /// can choose an index and then drive a continuous sample.
+    #[inline]
     pub fn sample_remapped(&self, u: f32) -> (usize, f32, f32) {
         let n = self.prob.len();
         let scaled = u * n as f32;
