@@ -73,16 +73,6 @@ fn spheres() -> Vec<Material> {
     ]
 }
 
-fn texture(kind: TextureKind, decal: DecalMode) -> Texture {
-    Texture {
-        kind,
-        decal,
-        normalizer: 1.0,
-        bump_factor: 1.0,
-        degamma: false,
-    }
-}
-
 /// Texture 0: a checkerboard for kd; 1: Perlin bumps; 2: a `replace_all`
 /// checkerboard; 3: a 4 × 2 background image (texel values 0–255).
 fn textures() -> Vec<Texture> {
@@ -93,7 +83,7 @@ fn textures() -> Vec<Texture> {
             black: Vec3::splat(black),
             white: Vec3::new(white, 0.5 * white, 0.2),
         };
-        texture(kind, decal)
+        Texture::new(kind, decal)
     };
     let bumps = TextureKind::Perlin {
         scale: 4.0,
@@ -115,11 +105,11 @@ fn textures() -> Vec<Texture> {
         interpolation: Interpolation::Bilinear,
         wrap: Wrap::Clamp,
     };
-    let mut background = texture(background, DecalMode::ReplaceBackground);
+    let mut background = Texture::new(background, DecalMode::ReplaceBackground);
     background.normalizer = 255.0;
     vec![
         checker(0.1, 0.8, DecalMode::ReplaceKd),
-        texture(bumps, DecalMode::BumpNormal),
+        Texture::new(bumps, DecalMode::BumpNormal),
         checker(20.0, 200.0, DecalMode::ReplaceAll),
         background,
     ]

@@ -256,16 +256,6 @@ mod tests {
         Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z)
     }
 
-    fn texture(kind: TextureKind, decal: DecalMode) -> Texture {
-        Texture {
-            kind,
-            decal,
-            normalizer: 1.0,
-            bump_factor: 1.0,
-            degamma: false,
-        }
-    }
-
     #[test]
     fn plain_material_builds_its_bsdf_at_the_hit() {
         let s = scene(vec![], vec![]);
@@ -285,7 +275,7 @@ mod tests {
 
     #[test]
     fn textures_apply_in_order() {
-        let checker = texture(
+        let checker = Texture::new(
             TextureKind::Checkerboard {
                 scale: 1.0,
                 offset: 0.0,
@@ -312,7 +302,7 @@ mod tests {
 
     #[test]
     fn replace_all_and_bump_reach_the_surface() {
-        let all = texture(
+        let all = Texture::new(
             TextureKind::Checkerboard {
                 scale: 1.0,
                 offset: 0.0,
@@ -321,7 +311,7 @@ mod tests {
             },
             DecalMode::ReplaceAll,
         );
-        let bump = texture(
+        let bump = Texture::new(
             TextureKind::Perlin {
                 scale: 3.0,
                 conversion: NoiseConversion::Linear,
@@ -458,7 +448,7 @@ mod tests {
             texels,
             hdr: false,
         });
-        let tex = texture(
+        let tex = Texture::new(
             TextureKind::Image {
                 image,
                 interpolation: Interpolation::Trilinear,

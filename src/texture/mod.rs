@@ -103,6 +103,18 @@ pub struct Texture {
 }
 
 impl Texture {
+    /// `kind` applied as `decal`, with the defaults the format gives when a
+    /// texture says nothing more: normalizer 1, bump factor 1, linear texels.
+    pub fn new(kind: TextureKind, decal: DecalMode) -> Self {
+        Texture {
+            kind,
+            decal,
+            normalizer: 1.0,
+            bump_factor: 1.0,
+            degamma: false,
+        }
+    }
+
     /// The texture's value at texture coordinate `uv` (images) or object-space
     /// point `p` (procedural), divided by the normalizer (then degammaed when
     /// `degamma` is set). Trilinear images are read at level 0 here; see

@@ -24,17 +24,12 @@ fn ramp_image(w: u32, h: u32) -> Arc<ImageData> {
 }
 
 fn image_texture(img: Arc<ImageData>, interpolation: Interpolation, decal: DecalMode) -> Texture {
-    Texture {
-        kind: TextureKind::Image {
-            image: img,
-            interpolation,
-            wrap: Wrap::Repeat,
-        },
-        decal,
-        normalizer: 1.0,
-        bump_factor: 1.0,
-        degamma: false,
-    }
+    let kind = TextureKind::Image {
+        image: img,
+        interpolation,
+        wrap: Wrap::Repeat,
+    };
+    Texture::new(kind, decal)
 }
 
 #[test]
@@ -193,17 +188,12 @@ fn checkerboard_follows_the_course_pseudocode() {
 
 #[test]
 fn perlin_texture_converts_and_scales() {
-    let t = Texture {
-        kind: TextureKind::Perlin {
-            scale: 3.0,
-            conversion: NoiseConversion::AbsoluteValue,
-            octaves: 1,
-        },
-        decal: DecalMode::ReplaceKd,
-        normalizer: 1.0,
-        bump_factor: 1.0,
-        degamma: false,
+    let noise = TextureKind::Perlin {
+        scale: 3.0,
+        conversion: NoiseConversion::AbsoluteValue,
+        octaves: 1,
     };
+    let t = Texture::new(noise, DecalMode::ReplaceKd);
     let p = Vec3::new(0.1, 0.2, 0.3);
     let v = t.eval(Vec2::ZERO, p);
     assert!((v.x - perlin::noise(p * 3.0).abs()).abs() < 1e-6);
@@ -343,16 +333,14 @@ fn bump_with_constant_height_keeps_the_normal_and_a_ramp_tilts_downhill() {
 
 #[test]
 fn procedural_bump_follows_the_noise_gradient_through_the_transform() {
+    let noise = TextureKind::Perlin {
+        scale: 2.0,
+        conversion: NoiseConversion::Linear,
+        octaves: 1,
+    };
     let tex = Texture {
-        kind: TextureKind::Perlin {
-            scale: 2.0,
-            conversion: NoiseConversion::Linear,
-            octaves: 1,
-        },
-        decal: DecalMode::BumpNormal,
-        normalizer: 1.0,
         bump_factor: 0.2,
-        degamma: false,
+        ..Texture::new(noise, DecalMode::BumpNormal)
     };
     let si = flat_si();
     let n = decal::bump(&tex, &si, &Affine3A::IDENTITY);
