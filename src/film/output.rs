@@ -436,9 +436,9 @@ fn stage_exr(
 /// see `Staged::create`).
 fn write_exr_to(
     file: &mut fs::File,
-    write: impl FnOnce(&mut std::io::BufWriter<&mut fs::File>) -> exr::error::UnitResult,
+    write: impl FnOnce(&mut BufWriter<&mut fs::File>) -> exr::error::UnitResult,
 ) -> Result<(), String> {
-    let mut buffered = std::io::BufWriter::new(file);
+    let mut buffered = BufWriter::new(file);
     write(&mut buffered).map_err(|e| e.to_string())?;
     buffered.flush().map_err(|e| e.to_string())
 }
