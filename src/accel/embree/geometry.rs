@@ -3,7 +3,10 @@
 //! A [`Geometry`] is created, filled and committed in one constructor, then
 //! attached to a scene builder (which retains it). Buffers are allocated by
 //! Embree (`rtcNewBuffer`) and filled in place, so no Rust memory is shared
-//! with Embree and there are no lifetimes to uphold. Every buffer is over-
+//! with Embree for meshes. The one exception is a sphere's [`SphereData`],
+//! which its callbacks read: it lives in an `Arc` held by the geometry and by
+//! every scene it is attached to (`SceneBuilder::attach`), so it outlives every
+//! query that can reach it. Every buffer is over-
 //! allocated by [`BUFFER_PADDING`] bytes so that the last vertex can be read
 //! with a 16-byte SSE load, as Embree requires.
 //!
@@ -15,8 +18,10 @@
 use super::device::Device;
 use super::ffi;
 use super::scene::Scene;
+use super::sphere::{self, SphereData};
 use crate::geometry::{Sphere, TriangleMesh};
 use glam::Affine3A;
+use std::sync::Arc;
 
 /// Extra bytes at the end of every buffer (the 16-byte-load rule).
 pub const BUFFER_PADDING: usize = 16;
@@ -37,6 +42,8 @@ impl Drop for BufferRef {
 pub struct Geometry {
     raw: ffi::RTCGeometry,
     device: Device,
+    /// What the callbacks of a user geometry read (spheres); `None` otherwise.
+    user: Option<Arc<SphereData>>,
 }
 
 impl Drop for Geometry {
@@ -58,11 +65,18 @@ impl Geometry {
         Ok(Geometry {
             raw,
             device: device.clone(),
+            user: None,
         })
     }
 
     pub(super) fn raw(&self) -> ffi::RTCGeometry {
         self.raw
+    }
+
+    /// The data this geometry's callbacks read, which a scene it is attached
+    /// to must keep alive.
+    pub(super) fn user_data(&self) -> Option<&Arc<SphereData>> {
+        self.user.as_ref()
     }
 
     /// Binds a new padded Embree buffer to `kind`, slot 0, holding `count`
@@ -154,18 +168,25 @@ impl Geometry {
         g.commit()
     }
 
-    /// One sphere (`RTC_GEOMETRY_TYPE_SPHERE_POINT`) in object space.
+    /// One sphere in object space, as user geometry whose callbacks are
+    /// Ember's analytic test (`sphere.rs` says why not `SPHERE_POINT`).
     pub fn sphere(device: &Device, sphere: &Sphere) -> Result<Self, String> {
-        let mut g = Geometry::new(device, ffi::RTC_GEOMETRY_TYPE_SPHERE_POINT)?;
-        let c = sphere.center;
-        let point = [c.x, c.y, c.z, sphere.radius].map(f32::to_bits);
-        g.set_buffer(
-            ffi::RTC_BUFFER_TYPE_VERTEX,
-            ffi::RTC_FORMAT_FLOAT4,
-            16,
-            1,
-            |w| w.copy_from_slice(&point),
-        )?;
+        let mut g = Geometry::new(device, ffi::RTC_GEOMETRY_TYPE_USER)?;
+        let data = Arc::new(SphereData { sphere: *sphere });
+        let ptr = sphere::user_ptr(&data);
+        g.user = Some(data);
+        // SAFETY: `g.raw` is a valid user geometry; `ptr` points to the
+        // `SphereData` that `g.user` (and later every scene `g` is attached to)
+        // keeps alive for as long as Embree can call the callbacks, which only
+        // read it. The callbacks have the signatures Embree declares.
+        unsafe {
+            ffi::rtcSetGeometryUserPrimitiveCount(g.raw, 1);
+            ffi::rtcSetGeometryUserData(g.raw, ptr);
+            ffi::rtcSetGeometryBoundsFunction(g.raw, Some(sphere::bounds), ptr);
+            ffi::rtcSetGeometryIntersectFunction(g.raw, Some(sphere::intersect));
+            ffi::rtcSetGeometryOccludedFunction(g.raw, Some(sphere::occluded));
+        }
+        g.device.check("rtcSetGeometryUserPrimitiveCount")?;
         g.commit()
     }
 

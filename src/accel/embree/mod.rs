@@ -21,9 +21,10 @@
 //! `geomID`, and no lookup table is needed.
 //!
 //! Facts established by the tests in `tests/` (on Debian's Embree 3.13.5):
-//! * `RTC_GEOMETRY_TYPE_SPHERE_POINT` reports the far side for a ray that
-//!   starts inside the sphere (refraction needs it), directly and through an
-//!   instance, so no user geometry is needed.
+//! * Spheres are user geometry answered by Ember's analytic test
+//!   (`sphere.rs`): Embree's own `RTC_GEOMETRY_TYPE_SPHERE_POINT` (which also
+//!   reports the far side for a ray starting inside) made every ray of a
+//!   scene with spheres up to twice as slow on Debian's 3.13.5.
 //! * Debian's `rtcOccluded16` can loop forever when asked for coherent
 //!   traversal (a miscompiled mask in its AVX-512 kernels, not Ember's
 //!   input), so occlusion packets always go as incoherent (`packet.rs`).
@@ -44,6 +45,7 @@ pub mod layout;
 mod packet;
 mod query;
 mod scene;
+mod sphere;
 #[cfg(test)]
 mod tests;
 

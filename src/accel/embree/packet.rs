@@ -9,7 +9,8 @@
 //! `RTC_INTERSECT_CONTEXT_FLAG_COHERENT` can spin forever. That is a bug in the
 //! library binary, not in how Ember calls it: the valid mask is `-1`/`0` ints,
 //! the packet 64-byte aligned, every active lane passes `ray.valid()`, Ember
-//! registers no callbacks (spheres are Embree's own `SPHERE_POINT`s), and the
+//! registered no callbacks (spheres were Embree's own `SPHERE_POINT`s when
+//! this was found; they are user geometry now, see `sphere.rs`), and the
 //! same packets return with the incoherent flag. With the coherent flag, each
 //! BVH of the scene with AABB nodes and no motion blur (triangles, instances)
 //! is traversed by `BVHNIntersectorKHybrid::occludedCoherent`, which loops over

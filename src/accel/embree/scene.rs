@@ -7,6 +7,7 @@ use super::ffi;
 use super::geometry::Geometry;
 use super::packet;
 use super::query::{self, RawHit, RayQuery};
+use super::sphere::SphereData;
 use crate::accel::Traversal;
 use std::sync::Arc;
 
@@ -17,6 +18,8 @@ pub struct SceneBuilder {
     /// Scenes instanced by this one. Embree retains them too; keeping our own
     /// references makes their lifetime obvious on the Rust side.
     children: Vec<Arc<Scene>>,
+    /// The callback data of attached user geometries (see `Geometry::sphere`).
+    user: Vec<Arc<SphereData>>,
 }
 
 impl Drop for SceneBuilder {
@@ -50,6 +53,7 @@ impl SceneBuilder {
             raw,
             device: device.clone(),
             children: Vec::new(),
+            user: Vec::new(),
         };
         device.check("rtcSetSceneFlags")?;
         Ok(builder)
@@ -62,8 +66,12 @@ impl SceneBuilder {
         if id == ffi::RTC_INVALID_GEOMETRY_ID {
             return Err("geometry id u32::MAX is reserved by Embree".into());
         }
-        // SAFETY: both handles are valid; the scene retains the geometry.
+        // SAFETY: both handles are valid; the scene retains the geometry, and
+        // the data its callbacks read is kept below for the scene's lifetime.
         unsafe { ffi::rtcAttachGeometryByID(self.raw, geometry.raw(), id) };
+        if let Some(data) = geometry.user_data() {
+            self.user.push(Arc::clone(data));
+        }
         self.device.check("rtcAttachGeometryByID")
     }
 
@@ -94,6 +102,7 @@ impl SceneBuilder {
             raw,
             device: self.device.clone(),
             _children: std::mem::take(&mut self.children),
+            _user: std::mem::take(&mut self.user),
         })
     }
 }
@@ -104,6 +113,9 @@ pub struct Scene {
     // Field order matters only for readability: `Drop` releases `raw` first,
     // then the children and the device go.
     _children: Vec<Arc<Scene>>,
+    /// Callback data of its user geometries, freed only after `raw` is
+    /// released (`Drop` runs before the fields are dropped).
+    _user: Vec<Arc<SphereData>>,
     device: Device,
 }
 

@@ -183,6 +183,77 @@ fn negative_t_min_acts_as_zero_and_nan_rays_miss() {
     assert_eq!(a.intersect(&backwards), None);
 }
 
+/// Spheres are answered by Ember's analytic test (user geometry, `sphere.rs`):
+/// single rays and packets give the same `t` as `brute::intersect_sphere`,
+/// bit for bit, also for rays grazing the sphere's silhouette at the faces of
+/// its bounding box (which the callbacks' padded bounds must not cull), and
+/// miss where it misses.
+#[test]
+fn spheres_answer_with_the_analytic_test_bit_for_bit() {
+    let spheres = [
+        Sphere {
+            center: Vec3::new(0.3, -1.2, 2.0),
+            radius: 1.7,
+        },
+        Sphere {
+            center: Vec3::new(1e3, 2e3, -5e2),
+            radius: 0.25,
+        },
+    ];
+    let shapes: Vec<Shape> = spheres.iter().map(|s| Shape::Sphere(*s)).collect();
+    let instances = [placed(0, Affine3A::IDENTITY), placed(1, Affine3A::IDENTITY)];
+    let a = build(&shapes, &instances);
+    let mut rng = Rng::new(7, 3);
+    let mut rays = Vec::new();
+    for s in &spheres {
+        for _ in 0..400 {
+            // Aimed at a random point near the silhouette seen along z, from
+            // far away: half of these graze just inside, half just outside.
+            let angle = rng.next_f32() * std::f32::consts::TAU;
+            let rim = 1.0 + (rng.next_f32() - 0.5) * 2e-6;
+            let offset = Vec3::new(angle.cos(), angle.sin(), 0.0) * s.radius * rim;
+            let mut r = ray(
+                (s.center + offset + Vec3::Z * 50.0).into(),
+                [0.0, 0.0, -1.0],
+            );
+            r.t_min = 1e-3;
+            rays.push(r);
+            // And a random ray from inside (refraction's case).
+            let d = Vec3::new(
+                rng.next_f32() - 0.5,
+                rng.next_f32() - 0.5,
+                rng.next_f32() - 0.5,
+            );
+            rays.push(ray((s.center + d * s.radius).into(), (d + Vec3::X).into()));
+        }
+    }
+    let mut packed = vec![None; rays.len()];
+    a.intersect_batch(&rays, &mut packed, true);
+    let mut hits = 0;
+    for (i, r) in rays.iter().enumerate() {
+        let want = spheres
+            .iter()
+            .enumerate()
+            .filter_map(|(k, s)| {
+                crate::accel::brute::intersect_sphere(r, s, r.t_max).map(|t| (t, k))
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0));
+        let got = a.intersect(r).map(|h| (h.t, h.object as usize));
+        assert_eq!(got, want, "ray {i}: {r:?}");
+        assert_eq!(
+            packed[i].map(|h| (h.t, h.object as usize)),
+            want,
+            "packet, ray {i}"
+        );
+        assert_eq!(a.occluded(r), want.is_some(), "occluded, ray {i}");
+        hits += want.is_some() as usize;
+    }
+    assert!(
+        hits > rays.len() / 2 + 100 && hits < rays.len() - 100,
+        "{hits} hits"
+    );
+}
+
 #[test]
 fn sphere_from_outside_and_from_inside() {
     let shapes = [sphere(Vec3::new(0.0, 0.0, 0.0), 2.0)];

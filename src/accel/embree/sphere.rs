@@ -1,0 +1,161 @@
+//! Spheres as Embree user geometry: Embree's BVH finds the candidate sphere,
+//! and Ember's analytic test ([`intersect_sphere`], the one the pure-Rust BVH
+//! uses) answers it.
+//!
+//! Why not Embree's own `RTC_GEOMETRY_TYPE_SPHERE_POINT`: on Debian's Embree
+//! 3.13.5 its point kernels cost far more than the test itself. Measured with
+//! a C program against the library (one thread, 4 M random rays in a closed
+//! box of 12 triangles): 52 ns a ray for the triangles alone, 97–112 ns with
+//! two `SPHERE_POINT` spheres added, 80–81 ns with the same two spheres as
+//! user geometry. Mitsuba 3 registers its spheres with Embree the same way.
+//!
+//! The callbacks follow Embree's N-wide convention (`valid[i] == -1` marks an
+//! active lane; field `f` of lane `i` is word `f·N + i` of the SoA block), so
+//! single rays (`N = 1`, the plain `RTCRayHit` layout) and packets (`N = 16`)
+//! take the same code. A hit is the nearest root of the sphere in the ray's
+//! `[tnear, tfar]` (the far side for a ray that starts inside, which
+//! refraction needs); it reports `u = v = 0`, the object-space normal
+//! `p − centre` (not normalised) and the instance ids of the context.
+
+use super::ffi;
+use crate::accel::brute::intersect_sphere;
+use crate::geometry::{Ray, Sphere};
+use glam::Vec3;
+use std::os::raw::c_void;
+
+/// What a sphere geometry's callbacks read, owned by an `Arc` that the
+/// geometry and every scene it is attached to keep (see `Geometry::user`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SphereData {
+    pub sphere: Sphere,
+}
+
+/// Words of the `RTCRay` part of an SoA ray/hit block, per lane.
+const RAY_WORDS: usize = 12;
+/// Word indices within the ray part (`RTCRayN_*` in `rtcore_ray.h`).
+const ORG: usize = 0;
+const TNEAR: usize = 3;
+const DIR: usize = 4;
+const TFAR: usize = 8;
+/// Word indices within the hit part (`RTCHitN_*`), which follows the ray's.
+const NG: usize = 0;
+const U: usize = 3;
+const V: usize = 4;
+const PRIM_ID: usize = 5;
+const GEOM_ID: usize = 6;
+const INST_ID: usize = 7;
+const LEVELS: usize = ffi::RTC_MAX_INSTANCE_LEVEL_COUNT as usize;
+
+/// The lane-`i` ray of an SoA block of `n` lanes at `words`, and its nearest
+/// root on `data`'s sphere within `[tnear, tfar]`.
+///
+/// # Safety
+/// `words` points to a live Embree ray block of `n ≥ i + 1` lanes (at least
+/// the 12 ray words of each).
+#[inline(always)]
+unsafe fn lane_hit(
+    words: *const f32,
+    n: usize,
+    i: usize,
+    data: &SphereData,
+) -> Option<(f32, Vec3)> {
+    // SAFETY: the caller's contract: word `f·n + i` for `f < 12` is in the block.
+    let w = |f: usize| unsafe { *words.add(f * n + i) };
+    let origin = Vec3::new(w(ORG), w(ORG + 1), w(ORG + 2));
+    let dir = Vec3::new(w(DIR), w(DIR + 1), w(DIR + 2));
+    let (tnear, tfar) = (w(TNEAR), w(TFAR));
+    let ray = Ray {
+        origin,
+        dir,
+        t_min: tnear,
+        t_max: tfar,
+        time: 0.0,
+    };
+    let t = intersect_sphere(&ray, &data.sphere, tfar)?;
+    Some((t, origin + dir * t - data.sphere.center))
+}
+
+/// Bounds of the sphere: the centre ± the radius, grown by a few ulps so that
+/// rounding in Embree's box tests never drops a grazing hit the exact test
+/// accepts.
+pub(super) unsafe extern "C" fn bounds(args: *const ffi::RTCBoundsFunctionArguments) {
+    // SAFETY: Embree passes valid arguments whose user pointer is the
+    // `SphereData` this geometry was created with (kept alive by its `Arc`),
+    // and a writable `bounds_o`.
+    let (data, out) = unsafe {
+        let args = &*args;
+        (
+            &*(args.geometryUserPtr as *const SphereData),
+            &mut *args.bounds_o,
+        )
+    };
+    let s = data.sphere;
+    let r = s.radius.abs();
+    let pad = Vec3::splat(r) + s.center.abs().max(Vec3::splat(r)) * (4.0 * f32::EPSILON);
+    let (lo, hi) = (s.center - pad, s.center + pad);
+    out.lower_x = lo.x;
+    out.lower_y = lo.y;
+    out.lower_z = lo.z;
+    out.upper_x = hi.x;
+    out.upper_y = hi.y;
+    out.upper_z = hi.z;
+}
+
+/// Closest-hit callback: shortens `tfar` and writes the hit of every active
+/// lane whose ray meets the sphere before its current `tfar`.
+pub(super) unsafe extern "C" fn intersect(args: *const ffi::RTCIntersectFunctionNArguments) {
+    // SAFETY: Embree passes valid arguments: `valid` holds `N` ints, `rayhit`
+    // an SoA ray/hit block of `N` lanes (the ray's 12 words, then the hit's
+    // 7 + LEVELS words, each `N` wide), `context` the query's context, and the
+    // user pointer is this geometry's `SphereData` (kept alive by its `Arc`).
+    unsafe {
+        let args = &*args;
+        let n = args.N as usize;
+        let data = &*(args.geometryUserPtr as *const SphereData);
+        let words = args.rayhit.cast::<f32>();
+        let inst = (*args.context).instID;
+        for i in 0..n {
+            if *args.valid.add(i) == 0 {
+                continue;
+            }
+            let Some((t, ng)) = lane_hit(words, n, i, data) else {
+                continue;
+            };
+            *words.add(TFAR * n + i) = t;
+            let hit = words.add(RAY_WORDS * n);
+            let hit_u32 = hit.cast::<u32>();
+            *hit.add(NG * n + i) = ng.x;
+            *hit.add((NG + 1) * n + i) = ng.y;
+            *hit.add((NG + 2) * n + i) = ng.z;
+            *hit.add(U * n + i) = 0.0;
+            *hit.add(V * n + i) = 0.0;
+            *hit_u32.add(PRIM_ID * n + i) = args.primID;
+            *hit_u32.add(GEOM_ID * n + i) = args.geomID;
+            for (level, &id) in inst.iter().enumerate().take(LEVELS) {
+                *hit_u32.add((INST_ID + level) * n + i) = id;
+            }
+        }
+    }
+}
+
+/// Occlusion callback: sets `tfar` to −∞ (Embree's "occluded") for every
+/// active lane whose ray meets the sphere within its range.
+pub(super) unsafe extern "C" fn occluded(args: *const ffi::RTCOccludedFunctionNArguments) {
+    // SAFETY: as in `intersect`, with `ray` an SoA ray block of `N` lanes.
+    unsafe {
+        let args = &*args;
+        let n = args.N as usize;
+        let data = &*(args.geometryUserPtr as *const SphereData);
+        let words = args.ray.cast::<f32>();
+        for i in 0..n {
+            if *args.valid.add(i) != 0 && lane_hit(words, n, i, data).is_some() {
+                *words.add(TFAR * n + i) = f32::NEG_INFINITY;
+            }
+        }
+    }
+}
+
+/// The user pointer handed to Embree for `data`.
+pub(super) fn user_ptr(data: &SphereData) -> *mut c_void {
+    (data as *const SphereData).cast_mut().cast()
+}
