@@ -222,6 +222,7 @@ pub(crate) fn intersect_triangle_watertight(
 
 /// Analytic ray/sphere test in the sphere's space. Returns the nearest root in
 /// `[ray.t_min, t_max]`; a ray starting inside the sphere hits the far side.
+#[inline]
 pub(crate) fn intersect_sphere(ray: &Ray, s: &Sphere, t_max: f32) -> Option<f32> {
     let l = ray.origin - s.center;
     let a = ray.dir.length_squared();
