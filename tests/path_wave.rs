@@ -220,7 +220,36 @@ fn wave_matches_the_reference_on_embree() {
 /// light in the ceiling, a point light and an area light, with one mirror
 /// sphere that takes the scalar steps.
 fn diffuse_box() -> Scene {
+    box_placed_by(Affine3A::IDENTITY, |_| Affine3A::IDENTITY)
+}
+
+/// [`diffuse_box`] moved by `world` (its lights too), with object `i`'s shape
+/// given in a frame of its own and placed in the world by `place(i)`: the
+/// same world-space geometry, reached through object-to-world transforms.
+fn box_placed_by(world: Affine3A, place: impl Fn(usize) -> Affine3A) -> Scene {
     let mut s = empty_scene("box.xml", 6);
+    let mut placed = 0;
+    let mut add = |s: &mut Scene, shape: Shape, _: Affine3A, m: Material, e: Option<Vec3>| {
+        let xf = place(placed);
+        placed += 1;
+        let to_object = xf.inverse() * world;
+        let shape = match shape {
+            Shape::Mesh(mut mesh) => {
+                for p in &mut mesh.positions {
+                    *p = to_object.transform_point3(*p);
+                }
+                Shape::Mesh(mesh)
+            }
+            Shape::Sphere(b) => Shape::Sphere(sphere_in(
+                Sphere {
+                    center: world.transform_point3(b.center),
+                    ..b
+                },
+                &xf.inverse(),
+            )),
+        };
+        add(s, shape, xf, m, e)
+    };
     let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
     let walls = [
         [
@@ -281,17 +310,30 @@ fn diffuse_box() -> Scene {
     add(&mut s, ball, Affine3A::IDENTITY, mirror, None);
     s.lights = vec![
         LightDesc::Point {
-            position: v(-0.5, 0.5, 1.5),
+            position: world.transform_point3(v(-0.5, 0.5, 1.5)),
             intensity: Vec3::splat(0.5),
         },
         LightDesc::Area {
-            center: v(0.5, -0.5, 1.95),
-            edge_u: v(0.2, 0.0, 0.0),
-            edge_v: v(0.0, 0.2, 0.0),
+            center: world.transform_point3(v(0.5, -0.5, 1.95)),
+            edge_u: world.transform_vector3(v(0.2, 0.0, 0.0)),
+            edge_v: world.transform_vector3(v(0.0, 0.2, 0.0)),
             radiance: Vec3::splat(2.0),
         },
     ];
     s
+}
+
+/// Sphere `s` moved by `xf`, which must be a pure translation here.
+fn sphere_in(s: Sphere, xf: &Affine3A) -> Sphere {
+    assert_eq!(
+        xf.matrix3,
+        glam::Mat3A::IDENTITY,
+        "spheres are only translated"
+    );
+    Sphere {
+        center: xf.transform_point3(s.center),
+        radius: s.radius,
+    }
 }
 
 /// Camera rays from the open side of the box, some from outside it (so that
@@ -354,6 +396,51 @@ fn simd_matches_reference(scene: &Scene, rays: &[Ray]) -> f64 {
 fn simd_engine_matches_the_reference_in_a_diffuse_box() {
     let share = simd_matches_reference(&diffuse_box(), &box_rays(2000));
     // Most rays traced (camera, bounce and shadow rays) leave kernel vertices.
+    assert!(
+        share > 0.3,
+        "the kernel shaded too little: {share:.2} vertices per ray"
+    );
+}
+
+/// Meshes placed by fixed transforms (rotated, sheared and scaled unevenly,
+/// mirrored, translated; the light too) are shaded by the kernel and still
+/// match the reference sample by sample.
+#[test]
+fn simd_engine_matches_the_reference_on_placed_meshes() {
+    let place = |i: usize| {
+        let turn = Affine3A::from_axis_angle(Vec3::new(1.0, 2.0, 0.5).normalize(), 0.3 * i as f32);
+        let scale = Affine3A::from_scale(Vec3::new(1.5, 0.75, 1.25));
+        let mirror = Affine3A::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+        let shear = Affine3A::from_mat3(glam::Mat3::from_cols(
+            Vec3::X,
+            Vec3::new(0.3, 1.0, 0.0),
+            Vec3::Z,
+        ));
+        let shift = Affine3A::from_translation(Vec3::new(0.2, -0.1, 0.3));
+        match (i, i % 4) {
+            (6, _) => shift, // the sphere: translated only
+            (_, 0) => shift * turn * scale,
+            (_, 1) => turn * mirror,
+            (_, 2) => shift * shear * turn,
+            _ => mirror * scale * turn,
+        }
+    };
+    // A generic world orientation: no wall normal lies on a coordinate
+    // plane, where the shading frame's construction (which switches on the
+    // sign of n.z) would turn a rounding difference into another path.
+    let world = Affine3A::from_axis_angle(Vec3::new(0.3, -1.0, 0.6).normalize(), 0.9);
+    let scene = box_placed_by(world, place);
+    assert!(scene.objects.iter().all(|o| !o.instance.is_identity()));
+    let rays: Vec<Ray> = box_rays(2000)
+        .iter()
+        .map(|r| {
+            Ray::new(
+                world.transform_point3(r.origin),
+                world.transform_vector3(r.dir),
+            )
+        })
+        .collect();
+    let share = simd_matches_reference(&scene, &rays);
     assert!(
         share > 0.3,
         "the kernel shaded too little: {share:.2} vertices per ray"

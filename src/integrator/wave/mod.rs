@@ -10,7 +10,7 @@
 //!
 //! Each step runs as a pipeline over queues: the live paths' rays go to the
 //! accelerator as one batch; the hits on objects the SIMD kernel admits
-//! ([`FastScene`]: flat untransformed meshes with a plain material) queue up
+//! ([`FastScene`]: flat still meshes with a plain material) queue up
 //! and are shaded [`LANES`](crate::math::lanes::LANES) at a time over
 //! structure-of-arrays lanes (`simd`); every other hit, miss and handed-back
 //! lane takes the scalar steps; the step's shadow rays then go to the

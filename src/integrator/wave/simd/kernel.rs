@@ -194,8 +194,8 @@ pub fn shade(v: &mut VertexLanes, params: &KernelParams<'_>) {
     continue_path(v, &s, continues, params);
 }
 
-/// The hit point and its normal (`mesh_local` and `interaction_with` for an
-/// untransformed, flat-shaded triangle).
+/// The hit point and its normal (`mesh_local` and `interaction_with` for a
+/// flat-shaded triangle whose corners the gather put in world space).
 #[inline(always)]
 fn surface(v: &VertexLanes) -> SurfaceLanes {
     let b0 = 1.0 - v.b1 - v.b2;

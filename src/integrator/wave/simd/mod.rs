@@ -100,12 +100,22 @@ fn gather(
                 .copied()
                 .unwrap_or(Vec3::ZERO)
         };
+        let (mut c, mut b1, mut b2) = ([corner(0), corner(1), corner(2)], hit.u, hit.v);
+        if let Some(xf) = &object.to_world {
+            // World-space corners: the same point and normal as the
+            // reference's object-space ones moved by `xf`, up to rounding.
+            c = c.map(|p| xf.transform_point3(p));
+            if object.mirrored {
+                c.swap(1, 2);
+                (b1, b2) = (b2, b1);
+            }
+        }
         v.active.0[lane] = true;
-        v.p0.set_lane(lane, corner(0));
-        v.p1.set_lane(lane, corner(1));
-        v.p2.set_lane(lane, corner(2));
-        v.b1.0[lane] = hit.u;
-        v.b2.0[lane] = hit.v;
+        v.p0.set_lane(lane, c[0]);
+        v.p1.set_lane(lane, c[1]);
+        v.p2.set_lane(lane, c[2]);
+        v.b1.0[lane] = b1;
+        v.b2.0[lane] = b2;
         v.set_object(lane, hit.object, object, tracer.strategy(object.ks));
         v.origin.set_lane(lane, path.ray.origin);
         v.dir.set_lane(lane, path.ray.dir);

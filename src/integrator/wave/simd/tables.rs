@@ -1,8 +1,9 @@
 //! Which scene objects the SIMD kernel shades, and the few numbers it needs
 //! of each, looked up once per render instead of once per hit.
 //!
-//! The kernel covers the common case of the benchmark and course scenes: an
-//! untransformed, flat-shaded, untextured triangle mesh with a plain material
+//! The kernel covers the common case of the benchmark and course scenes: a
+//! still (untransformed, or placed by one fixed transform), flat-shaded,
+//! untextured triangle mesh with a plain material
 //! (a smooth BRDF, no specular lobe, not a dielectric), emissive or not.
 //! Diffuse-only materials are evaluated and sampled lane-wise; glossy ones
 //! (every BRDF of the course) by their scalar model per lane. Every other
@@ -14,13 +15,20 @@ use crate::geometry::Shape;
 use crate::light::{Light, LightSet};
 use crate::material::MaterialKind;
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::{Affine3A, Vec3};
 
 /// An object the kernel can shade.
 #[derive(Clone, Copy, Debug)]
 pub struct FastObject {
     /// Index into `Scene::shapes` (a triangle mesh).
     pub shape: u32,
+    /// The object-to-world transform of a placed mesh (`None`: the mesh is in
+    /// world space already); the gather moves a hit triangle's corners with it.
+    pub to_world: Option<Affine3A>,
+    /// `to_world` mirrors (negative determinant), so moved corners wind the
+    /// other way: the gather swaps two of them (and their barycentrics) to keep
+    /// the winding normal on the side of the reference's transformed normal.
+    pub mirrored: bool,
     /// The smooth part's model (what glossy lanes evaluate and sample).
     pub smooth: SmoothBrdf,
     /// The smooth part is diffuse only: `f·cos θi` with the constant `f`
@@ -80,9 +88,11 @@ impl FastScene {
 /// features needs the scalar steps.
 fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObject> {
     let object = &scene.objects[index];
-    if !object.instance.is_identity() || !object.textures.is_empty() {
+    let instance = &object.instance;
+    if instance.motion != Vec3::ZERO || !object.textures.is_empty() {
         return None;
     }
+    let to_world = (!instance.is_identity()).then_some(instance.object_to_world);
     let Shape::Mesh(mesh) = scene.shapes.get(object.instance.shape as usize)? else {
         return None;
     };
@@ -111,7 +121,9 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
         Some(light) => Some(fast_emitter(lights, light)?),
     };
     Some(FastObject {
-        shape: object.instance.shape,
+        shape: instance.shape,
+        to_world,
+        mirrored: to_world.is_some_and(|xf| xf.matrix3.determinant() < 0.0),
         smooth,
         diffuse_only,
         f,
