@@ -23,6 +23,7 @@ use ember::math::Rng;
 use ember::render::scene_lights;
 use ember::scene::Scene;
 use glam::{Affine3A, Vec3};
+use std::sync::atomic::{AtomicU64, Ordering};
 
 fn brdf(kind: BrdfKind, exponent: f32, normalized: bool) -> Option<BrdfParams> {
     Some(BrdfParams {
@@ -366,5 +367,170 @@ fn simd_engine_matches_the_reference_among_every_light_and_material() {
     assert!(
         share > 0.05,
         "the kernel shaded too little: {share:.2} vertices per ray"
+    );
+}
+
+/// An accelerator that counts the rays it is asked to trace, by how: in
+/// coherent batches, in incoherent ones, or one at a time.
+struct Counting<'a> {
+    inner: &'a dyn ember::accel::Accel,
+    coherent: AtomicU64,
+    incoherent: AtomicU64,
+    single: AtomicU64,
+}
+
+impl<'a> Counting<'a> {
+    fn new(inner: &'a dyn ember::accel::Accel) -> Self {
+        Counting {
+            inner,
+            coherent: AtomicU64::new(0),
+            incoherent: AtomicU64::new(0),
+            single: AtomicU64::new(0),
+        }
+    }
+
+    fn take(&self) -> (u64, u64, u64) {
+        (
+            self.coherent.swap(0, Ordering::Relaxed),
+            self.incoherent.swap(0, Ordering::Relaxed),
+            self.single.swap(0, Ordering::Relaxed),
+        )
+    }
+}
+
+impl ember::accel::Accel for Counting<'_> {
+    fn intersect(&self, ray: &Ray) -> Option<ember::accel::Hit> {
+        self.single.fetch_add(1, Ordering::Relaxed);
+        self.inner.intersect(ray)
+    }
+    fn occluded(&self, ray: &Ray) -> bool {
+        self.inner.occluded(ray)
+    }
+    fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<ember::accel::Hit>], coherent: bool) {
+        let n = rays.len().min(out.len()) as u64;
+        let count = if coherent {
+            &self.coherent
+        } else {
+            &self.incoherent
+        };
+        count.fetch_add(n, Ordering::Relaxed);
+        self.inner.intersect_batch(rays, out, coherent);
+    }
+    fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], coherent: bool) {
+        self.inner.occluded_batch(rays, out, coherent);
+    }
+    fn name(&self) -> &'static str {
+        "counting"
+    }
+}
+
+/// [`diffuse_box`] closed by a front wall facing in, and, with `veils`, as
+/// many more planes facing in before the front wall's left half.
+fn closed_box(veils: usize) -> Scene {
+    let mut s = diffuse_box();
+    s.backface_culling = true;
+    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    let wall = |x0: f32, y: f32| quad([v(x0, y, 0.), v(x0, y, 2.), v(1., y, 2.), v(1., y, 0.)]);
+    let m = plain(0.6, 0.0, brdf(BrdfKind::ModifiedBlinnPhong, 1.0, true));
+    add(
+        &mut s,
+        wall(-1.0, -1.0),
+        Affine3A::IDENTITY,
+        m.clone(),
+        None,
+    );
+    for k in 0..veils {
+        let veil = quad([
+            v(-1., -1.1 - 0.1 * k as f32, 0.),
+            v(-1., -1.1 - 0.1 * k as f32, 2.),
+            v(0., -1.1 - 0.1 * k as f32, 2.),
+            v(0., -1.1 - 0.1 * k as f32, 0.),
+        ]);
+        add(&mut s, veil, Affine3A::IDENTITY, m.clone(), None);
+    }
+    s
+}
+
+/// Camera rays from outside [`closed_box`], through its front wall.
+fn outside_rays(n: usize) -> Vec<Ray> {
+    let mut rng = Rng::new(6, 2);
+    let eye = Vec3::new(0.0, -4.0, 1.03);
+    (0..n)
+        .map(|_| {
+            let u = rng.next_2d();
+            let target = Vec3::new(1.8 * u.x - 0.9, 1.0, 1.8 * u.y + 0.1);
+            Ray::new(eye, target - eye)
+        })
+        .collect()
+}
+
+/// Every variant on `scene` seen by `rays`, wave (scalar steps) against the
+/// reference bit for bit on the BVH; returns the rays the wave traced
+/// (coherent batches, incoherent batches, single) for the first variant and
+/// the most samples that carry light in any variant.
+fn culled_wave_equals_reference(scene: &Scene, rays: &[Ray]) -> ((u64, u64, u64), usize) {
+    let bvh = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
+    let counting = Counting::new(bvh.as_ref());
+    let lights = scene_lights(scene);
+    let ctx = RenderContext::scalar(scene, &counting, &lights);
+    let (mut first, mut most_lit) = (None, 0);
+    for (name, t) in variants() {
+        let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(4, i as u64)).collect();
+        let mut wave = vec![Vec3::ZERO; rays.len()];
+        let mut stats = RenderStats::default();
+        t.li_batch(&ctx, rays, &mut rngs, &mut stats, &mut wave);
+        let traced = counting.take();
+        let mut ref_stats = RenderStats::default();
+        let mut lit = 0;
+        for (i, ray) in rays.iter().enumerate() {
+            let mut rng = Rng::new(4, i as u64);
+            let reference = t.li_reference(&ctx, ray, &mut rng, &mut ref_stats);
+            assert_eq!(
+                reference.to_array().map(f32::to_bits),
+                wave[i].to_array().map(f32::to_bits),
+                "{name} sample {i}: reference {reference} vs wave {}",
+                wave[i]
+            );
+            lit += (reference != Vec3::ZERO) as usize;
+        }
+        counting.take();
+        assert_eq!(stats.rays, ref_stats.rays, "{name}: rays traced");
+        first.get_or_insert(traced);
+        most_lit = most_lit.max(lit);
+    }
+    (first.unwrap(), most_lit)
+}
+
+#[test]
+fn culled_camera_rays_go_on_in_coherent_batches_and_equal_the_reference() {
+    let rays = outside_rays(300);
+    let ((coherent, _, single), lit) = culled_wave_equals_reference(&closed_box(0), &rays);
+    // Every camera ray meets the back of the front wall, then the inside: it
+    // and its continuation are both traced coherently, in the first step.
+    assert_eq!(coherent, 2 * rays.len() as u64, "coherent rays");
+    assert_eq!(single, 0, "rays traced one at a time");
+    assert!(lit * 10 > rays.len() * 9, "only {lit} samples carry light");
+}
+
+#[test]
+fn culled_camera_rays_end_after_the_most_back_faces_as_in_the_reference() {
+    // Left of x = 0 a ray passes the front wall and the veils, one face more
+    // than MAX_CULLED_FACES allows; right of it, only the front wall.
+    let veils = ember::integrator::rays::MAX_CULLED_FACES as usize;
+    let rays = outside_rays(300);
+    let ((coherent, _, _), lit) = culled_wave_equals_reference(&closed_box(veils), &rays);
+    let left = rays.iter().filter(|r| r.dir.x < 0.0).count();
+    let right = rays.iter().filter(|r| r.dir.x > 0.0).count();
+    assert!(left > 100 && right > 100 && left + right == rays.len());
+    assert!(
+        lit <= rays.len() - left,
+        "{lit} lit samples, {left} rays blocked"
+    );
+    assert!(lit * 10 > right * 9, "only {lit} samples carry light");
+    // The blocked rays are traced 1 + MAX_CULLED_FACES times, all coherently.
+    assert_eq!(
+        coherent,
+        (left * (veils + 1) + 2 * right) as u64,
+        "coherent rays"
     );
 }

@@ -288,6 +288,15 @@ impl PathState {
             alive: true,
         }
     }
+
+    /// The camera ray passes through a culled back face and goes on as `next`;
+    /// the path ends once it has passed more than [`MAX_CULLED_FACES`].
+    #[inline]
+    pub fn pass_back_face(&mut self, next: Ray) {
+        self.culled += 1;
+        self.alive = self.culled <= MAX_CULLED_FACES;
+        self.ray = next;
+    }
 }
 
 /// What Russian roulette and the stop rule decided at a vertex.
@@ -342,9 +351,7 @@ impl PathTracer {
         if path.depth == 0 && back_of_triangle(scene, hit, &surf.si) {
             if scene.backface_culling {
                 // The camera ray passes through; no vertex here.
-                path.culled += 1;
-                path.alive = path.culled <= MAX_CULLED_FACES;
-                path.ray = past(&ray, &surf.si, scene.shadow_ray_epsilon);
+                path.pass_back_face(past(&ray, &surf.si, scene.shadow_ray_epsilon));
                 return false;
             }
             stats.camera_back_faces += 1;

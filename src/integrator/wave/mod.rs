@@ -9,9 +9,10 @@
 //! the step has been shaded, which adds the same terms in the same order.
 //!
 //! Each step runs as a pipeline over queues: the live paths' rays go to the
-//! accelerator as one batch; the hits on objects the SIMD kernel admits
-//! ([`FastScene`]: flat untransformed meshes with a plain material) queue up
-//! and are shaded [`LANES`](crate::math::lanes::LANES) at a time over
+//! accelerator as one batch; camera rays that met a culled back face go on past
+//! it at once, traced again as batches of their own (`cull`); the hits on
+//! objects the SIMD kernel admits ([`FastScene`]: flat untransformed meshes
+//! with a plain material) queue up and are shaded [`LANES`](crate::math::lanes::LANES) at a time over
 //! structure-of-arrays lanes (`simd`); every other hit, miss and handed-back
 //! lane takes the scalar steps; the step's shadow rays then go to the
 //! accelerator as one batch. The kernel rounds differently from the scalar
@@ -20,6 +21,7 @@
 //! float rounding with it on (`tests/path_wave.rs` checks both). Memory is
 //! bounded by the wave: [`WAVE`] paths and their queues, whatever the image.
 
+mod cull;
 mod shadow;
 mod simd;
 
@@ -92,7 +94,7 @@ impl Wave {
         out: &mut [Vec3],
     ) {
         let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
-        let mut hits = [None; WAVE];
+        let mut hits: [Option<Hit>; WAVE] = [None; WAVE];
         let mut shadow = ShadowQueue::default();
         let simd_on = !ctx.fast.is_empty();
         let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
@@ -107,12 +109,18 @@ impl Wave {
             let coherent = step == 0;
             ctx.accel
                 .intersect_batch(&rays[..live.len()], &mut hits[..live.len()], coherent);
+            // Camera rays through culled back faces go on now, as batches of
+            // their own; a path that passed too many ends unshaded.
+            cull::pass_back_faces(ctx, &mut self.paths, live, &mut hits, stats, coherent);
             shadow.clear();
             // Hits the SIMD kernel shades go to it, the rest (and the lanes it
             // hands back) to the scalar steps; each path is shaded once.
             candidates.clear();
             bailed.clear();
             for (k, &i) in live.iter().enumerate() {
+                if !self.paths[i as usize].alive {
+                    continue;
+                }
                 let fast = simd_on && hits[k].is_some_and(|h| ctx.fast.object(h.object).is_some());
                 if fast {
                     candidates.push((i, k as u8));
