@@ -62,3 +62,134 @@ pub fn culled_past(scene: &Scene, ray: &Ray, hit: &Hit) -> Option<Ray> {
     );
     (!si.front_face).then(|| past(ray, &si, scene.shadow_ray_epsilon))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::{self, Backend};
+    use crate::geometry::{Instance, Sphere, TriangleMesh};
+    use crate::integrator::surface::surface_at;
+    use crate::material::Material;
+    use crate::math::Rng;
+    use crate::scene::Object;
+    use crate::texture::{DecalMode, NoiseConversion, Texture, TextureKind};
+    use glam::{Affine3A, Quat, Vec2, Vec3};
+    use std::path::PathBuf;
+
+    /// A bumpy, smooth-shaded, rotated and unevenly scaled octahedron (object
+    /// 0), the same untransformed and flat (object 1), and a sphere (object 2).
+    fn scene() -> Scene {
+        let p = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z];
+        let mut indices = Vec::new();
+        for (a, b) in [(0, 2), (2, 1), (1, 3), (3, 0)] {
+            indices.push([a, b, 4]);
+            indices.push([b, a, 5]);
+        }
+        let mut mesh = TriangleMesh {
+            positions: p.to_vec(),
+            indices,
+            normals: p.to_vec(),
+            uvs: p.iter().map(|v| Vec2::new(v.x, v.y) * 0.5 + 0.5).collect(),
+        };
+        mesh.normals.iter_mut().for_each(|n| *n += Vec3::splat(0.1));
+        let object = |shape, xf, textures| Object {
+            name: format!("object {shape}"),
+            instance: Instance {
+                shape,
+                object_to_world: xf,
+                motion: Vec3::ZERO,
+            },
+            material: 0,
+            textures,
+            emission: None,
+            flat_shading: shape == 1,
+        };
+        let bump = Texture::new(
+            TextureKind::Perlin {
+                scale: 4.0,
+                conversion: NoiseConversion::Linear,
+                octaves: 2,
+            },
+            DecalMode::BumpNormal,
+        );
+        let turned = Affine3A::from_scale_rotation_translation(
+            Vec3::new(1.5, 0.7, 1.1),
+            Quat::from_euler(glam::EulerRot::XYZ, 0.3, 0.8, -0.2),
+            Vec3::new(-2.0, 0.0, 0.0),
+        );
+        let sphere = Shape::Sphere(Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+        });
+        Scene {
+            source: PathBuf::from("hand-built"),
+            background: Vec3::ZERO,
+            background_texture: None,
+            max_recursion_depth: 4,
+            shadow_ray_epsilon: 1e-3,
+            intersection_test_epsilon: 1e-5,
+            backface_culling: true,
+            cameras: vec![],
+            ambient_light: Vec3::ZERO,
+            lights: vec![],
+            materials: vec![Material::default()],
+            textures: vec![bump],
+            shapes: vec![Shape::Mesh(mesh.clone()), Shape::Mesh(mesh), sphere],
+            objects: vec![
+                object(0, turned, vec![0]),
+                object(1, Affine3A::from_translation(Vec3::X * 2.0), vec![]),
+                object(2, Affine3A::from_translation(Vec3::Z * 3.0), vec![]),
+            ],
+        }
+    }
+
+    fn bits(r: &Ray) -> [u32; 9] {
+        let v = |v: Vec3| v.to_array().map(f32::to_bits);
+        let [a, b, c] = v(r.origin);
+        let [d, e, f] = v(r.dir);
+        let g = [r.t_min, r.t_max, r.time].map(f32::to_bits);
+        [a, b, c, d, e, f, g[0], g[1], g[2]]
+    }
+
+    #[test]
+    fn culled_past_decides_and_continues_as_the_full_surface_does() {
+        let mut s = scene();
+        let accel = accel::build(Backend::Bvh, &s.shapes, &s.instances()).unwrap();
+        let mut rng = Rng::new(3, 1);
+        let (mut culled, mut kept) = ([0; 3], [0; 3]);
+        for k in 0..3000 {
+            // From outside and from inside each object, unnormalised directions.
+            let target = [Vec3::new(-2.0, 0.0, 0.0), Vec3::X * 2.0, Vec3::Z * 3.0][k % 3];
+            let u = rng.next_2d();
+            let w = rng.next_2d();
+            let spread = Vec3::new(u.x - 0.5, u.y - 0.5, w.x - 0.5);
+            let origin = if k % 2 == 0 {
+                target + spread * 8.0 + Vec3::splat(0.1)
+            } else {
+                target + spread * 0.2
+            };
+            let mut ray = Ray::new(origin, (target - origin + spread) * (0.5 + w.y * 3.0));
+            ray.time = w.y;
+            let Some(hit) = accel.intersect(&ray) else {
+                continue;
+            };
+            let si = surface_at(&s, &ray, &hit).si;
+            let expect = back_of_triangle(&s, &hit, &si).then(|| past(&ray, &si, 1e-3));
+            let got = culled_past(&s, &ray, &hit);
+            assert_eq!(expect.as_ref().map(bits), got.as_ref().map(bits), "ray {k}");
+            let o = hit.object as usize;
+            if got.is_some() {
+                culled[o] += 1;
+            } else {
+                kept[o] += 1;
+            }
+            s.backface_culling = false;
+            assert!(culled_past(&s, &ray, &hit).is_none(), "culling off");
+            s.backface_culling = true;
+        }
+        // Both sides of both meshes were met; spheres are never culled.
+        assert!(culled[0] > 100 && culled[1] > 100, "{culled:?}");
+        assert!(kept[0] > 100 && kept[1] > 100 && kept[2] > 100, "{kept:?}");
+        assert_eq!(culled[2], 0);
+    }
+}
