@@ -3,8 +3,10 @@
 
 use crate::accel::Hit;
 use crate::geometry::interaction::{Detail, interaction_with};
-use crate::geometry::{Ray, Shape, SurfaceInteraction};
+use crate::geometry::{Ray, Shape, SurfaceInteraction, TriangleMesh};
+use crate::math::fast;
 use crate::scene::Scene;
+use glam::{Vec2, Vec3};
 
 /// Back faces a camera ray may pass through before a culled render gives up
 /// (a safety bound; real scenes need one or two).
@@ -38,19 +40,30 @@ pub fn past(ray: &Ray, si: &SurfaceInteraction, eps: f32) -> Ray {
 ///
 /// The same decision and ray as [`back_of_triangle`] and [`past`] on the full
 /// surface (`surface_at`), bit for bit, at a fraction of its cost: spheres are
-/// ruled out before any geometry is read, and a triangle's interaction is
-/// built at [`Detail::Shading`] without material, textures or BSDF. Facing,
-/// hit point and geometric normal do not depend on the detail level, and
-/// textures only ever change the shading normal, so nothing `past` reads
-/// differs from the full surface's.
+/// ruled out before any geometry is read; on an untransformed triangle the
+/// facing comes from its corners and the ray direction alone, and only a back
+/// face interpolates its hit point ([`world_triangle_facing`]); a transformed
+/// mesh builds its interaction, at [`Detail::Shading`] and without material,
+/// textures or BSDF. Facing, hit point and geometric normal
+/// do not depend on the detail level, and textures only ever change the
+/// shading normal, so nothing `past` reads differs from the full surface's.
 pub fn culled_past(scene: &Scene, ray: &Ray, hit: &Hit) -> Option<Ray> {
     if !scene.backface_culling {
         return None;
     }
     let object = scene.objects.get(hit.object as usize)?;
     let shape = scene.shapes.get(object.instance.shape as usize)?;
-    if !matches!(shape, Shape::Mesh(_)) {
+    let Shape::Mesh(mesh) = shape else {
         return None;
+    };
+    let eps = scene.shadow_ray_epsilon;
+    if object.instance.is_identity()
+        && let Some(facing) = world_triangle_facing(mesh, ray, hit)
+    {
+        return match facing {
+            Facing::Front => None,
+            Facing::Back(si) => Some(past(ray, &si, eps)),
+        };
     }
     let si = interaction_with(
         shape,
@@ -60,24 +73,85 @@ pub fn culled_past(scene: &Scene, ray: &Ray, hit: &Hit) -> Option<Ray> {
         hit,
         Detail::Shading,
     );
-    (!si.front_face).then(|| past(ray, &si, scene.shadow_ray_epsilon))
+    (!si.front_face).then(|| past(ray, &si, eps))
+}
+
+/// How `hit` on an untransformed triangle faces its ray.
+enum Facing {
+    Front,
+    /// On the back: the interaction as far as [`past`] reads it (hit point and
+    /// geometric normal facing the ray; nothing else is meaningful).
+    Back(SurfaceInteraction),
+}
+
+/// The facing, hit point and geometric normal of the interaction of `hit` on
+/// `mesh` placed by the identity (`interaction_with`), from the same
+/// operations in the same order: the winding normal `e1 × e2` (+z where
+/// degenerate) normalised, against the ray's direction normalised as there
+/// (kept when within 1e-6 of unit length); the hit point only for a back
+/// face. `None` for a mesh without triangles (left to `interaction_with`).
+fn world_triangle_facing(mesh: &TriangleMesh, ray: &Ray, hit: &Hit) -> Option<Facing> {
+    let prim = (hit.prim as usize).min(mesh.indices.len().saturating_sub(1));
+    let idx = mesh.indices.get(prim)?;
+    let vertex = |i: u32| {
+        mesh.positions
+            .get(i as usize)
+            .copied()
+            .unwrap_or(Vec3::ZERO)
+    };
+    let (p0, p1, p2) = (vertex(idx[0]), vertex(idx[1]), vertex(idx[2]));
+    let n = (p1 - p0).cross(p2 - p0);
+    let n = if n.length_squared() > 0.0 && n.is_finite() {
+        n
+    } else {
+        Vec3::Z
+    };
+    let ng = fast::try_normalize(n).unwrap_or(Vec3::Z);
+    let len2 = ray.dir.length_squared();
+    let dir = if (len2 - 1.0).abs() < 1e-6 {
+        ray.dir
+    } else {
+        fast::try_normalize(ray.dir).unwrap_or(Vec3::ZERO)
+    };
+    let wo = if dir == Vec3::ZERO { ng } else { -dir };
+    if wo.dot(ng) >= 0.0 {
+        return Some(Facing::Front);
+    }
+    let (b1, b2) = (hit.u, hit.v);
+    let b0 = 1.0 - b1 - b2;
+    let p = b0 * p0 + b1 * p1 + b2 * p2;
+    Some(Facing::Back(SurfaceInteraction {
+        p,
+        ng: -ng,
+        ns: -ng,
+        uv: Vec2::ZERO,
+        p_object: p,
+        dpdu: Vec3::ZERO,
+        dpdv: Vec3::ZERO,
+        wo,
+        front_face: false,
+        t: hit.t,
+        object: hit.object,
+        prim: hit.prim,
+    }))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::accel::{self, Backend};
-    use crate::geometry::{Instance, Sphere, TriangleMesh};
+    use crate::geometry::{Instance, Sphere};
     use crate::integrator::surface::surface_at;
     use crate::material::Material;
     use crate::math::Rng;
     use crate::scene::Object;
     use crate::texture::{DecalMode, NoiseConversion, Texture, TextureKind};
-    use glam::{Affine3A, Quat, Vec2, Vec3};
+    use glam::{Affine3A, Quat};
     use std::path::PathBuf;
 
     /// A bumpy, smooth-shaded, rotated and unevenly scaled octahedron (object
-    /// 0), the same untransformed and flat (object 1), and a sphere (object 2).
+    /// 0), the same flat and untransformed (object 1: the corners-only facing
+    /// test), and a sphere (object 2).
     fn scene() -> Scene {
         let p = [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z];
         let mut indices = Vec::new();
@@ -137,7 +211,7 @@ mod tests {
             shapes: vec![Shape::Mesh(mesh.clone()), Shape::Mesh(mesh), sphere],
             objects: vec![
                 object(0, turned, vec![0]),
-                object(1, Affine3A::from_translation(Vec3::X * 2.0), vec![]),
+                object(1, Affine3A::IDENTITY, vec![]),
                 object(2, Affine3A::from_translation(Vec3::Z * 3.0), vec![]),
             ],
         }
@@ -159,7 +233,7 @@ mod tests {
         let (mut culled, mut kept) = ([0; 3], [0; 3]);
         for k in 0..3000 {
             // From outside and from inside each object, unnormalised directions.
-            let target = [Vec3::new(-2.0, 0.0, 0.0), Vec3::X * 2.0, Vec3::Z * 3.0][k % 3];
+            let target = [Vec3::new(-2.0, 0.0, 0.0), Vec3::ZERO, Vec3::Z * 3.0][k % 3];
             let u = rng.next_2d();
             let w = rng.next_2d();
             let spread = Vec3::new(u.x - 0.5, u.y - 0.5, w.x - 0.5);
