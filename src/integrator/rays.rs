@@ -42,7 +42,7 @@ pub fn past(ray: &Ray, si: &SurfaceInteraction, eps: f32) -> Ray {
 /// surface (`surface_at`), bit for bit, at a fraction of its cost: spheres are
 /// ruled out before any geometry is read; on an untransformed triangle the
 /// facing comes from its corners and the ray direction alone, and only a back
-/// face interpolates its hit point ([`world_triangle_facing`]); a transformed
+/// face interpolates its hit point (`world_triangle_facing`); a transformed
 /// mesh builds its interaction, at [`Detail::Shading`] and without material,
 /// textures or BSDF. Facing, hit point and geometric normal
 /// do not depend on the detail level, and textures only ever change the
