@@ -180,14 +180,7 @@ pub fn interaction_with(
         }
     };
     let mut ng = safe_normalize(to_world_normal(local.ng), Vec3::Z);
-    // Bounce and shadow rays carry unit directions already: skip the sqrt.
-    let len2 = ray.dir.length_squared();
-    let dir = if (len2 - 1.0).abs() < 1e-6 {
-        ray.dir
-    } else {
-        fast::try_normalize(ray.dir).unwrap_or(Vec3::ZERO)
-    };
-    let wo = if dir == Vec3::ZERO { ng } else { -dir };
+    let wo = outgoing(ray.dir, ng);
     let front_face = wo.dot(ng) >= 0.0;
     if !front_face {
         ng = -ng;
@@ -239,6 +232,21 @@ fn inverse_and_normal_matrix(xf: &Affine3A) -> (Affine3A, Mat3A) {
     } else {
         (Affine3A::IDENTITY, Mat3A::IDENTITY)
     }
+}
+
+/// The unit direction back along a ray of direction `dir`, as an
+/// interaction's `wo`: `-dir`, normalised unless it is within 1e-6 of unit
+/// length already (bounce and shadow rays carry unit directions: the sqrt is
+/// skipped); `fallback` for a zero or non-normalisable direction.
+#[inline]
+pub fn outgoing(dir: Vec3, fallback: Vec3) -> Vec3 {
+    let len2 = dir.length_squared();
+    let dir = if (len2 - 1.0).abs() < 1e-6 {
+        dir
+    } else {
+        fast::try_normalize(dir).unwrap_or(Vec3::ZERO)
+    };
+    if dir == Vec3::ZERO { fallback } else { -dir }
 }
 
 fn safe_normalize(v: Vec3, fallback: Vec3) -> Vec3 {

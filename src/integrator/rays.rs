@@ -2,7 +2,7 @@
 //! `Surface::spawn_ray` / `spawn_ray_to`, in `integrator::surface`.)
 
 use crate::accel::Hit;
-use crate::geometry::interaction::{Detail, interaction_with};
+use crate::geometry::interaction::{Detail, interaction_with, outgoing};
 use crate::geometry::{Ray, Shape, SurfaceInteraction, TriangleMesh};
 use crate::math::fast;
 use crate::scene::Scene;
@@ -107,13 +107,7 @@ fn world_triangle_facing(mesh: &TriangleMesh, ray: &Ray, hit: &Hit) -> Option<Fa
         Vec3::Z
     };
     let ng = fast::try_normalize(n).unwrap_or(Vec3::Z);
-    let len2 = ray.dir.length_squared();
-    let dir = if (len2 - 1.0).abs() < 1e-6 {
-        ray.dir
-    } else {
-        fast::try_normalize(ray.dir).unwrap_or(Vec3::ZERO)
-    };
-    let wo = if dir == Vec3::ZERO { ng } else { -dir };
+    let wo = outgoing(ray.dir, ng);
     if wo.dot(ng) >= 0.0 {
         return Some(Facing::Front);
     }
