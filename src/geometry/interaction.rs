@@ -10,7 +10,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::Hit;
-use super::{Instance, Ray, Shape, Sphere, TriangleMesh};
+use super::{Instance, Ray, Shape, Sphere, TriangleMesh, winding_normal};
 use crate::math::{PI, fast};
 use glam::{Affine3A, Mat3A, Vec2, Vec3, Vec3A};
 
@@ -254,8 +254,7 @@ fn safe_normalize(v: Vec3, fallback: Vec3) -> Vec3 {
 }
 
 fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Local {
-    let prim = (hit.prim as usize).min(mesh.indices.len().saturating_sub(1));
-    let Some(idx) = mesh.indices.get(prim) else {
+    let Some(([i0, i1, i2], corners)) = mesh.hit_triangle(hit.prim) else {
         return Local {
             p: Vec3::ZERO,
             ng: Vec3::Z,
@@ -265,20 +264,13 @@ fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Loc
             dpdv: Vec3::Y,
         };
     };
-    let [i0, i1, i2] = idx.map(|i| i as usize);
-    let vertex = |i: usize| mesh.positions.get(i).copied().unwrap_or(Vec3::ZERO);
-    let (p0, p1, p2) = (vertex(i0), vertex(i1), vertex(i2));
+    let [p0, p1, p2] = corners;
     let (b1, b2) = (hit.u, hit.v);
     let b0 = 1.0 - b1 - b2;
     let p = b0 * p0 + b1 * p1 + b2 * p2;
     let e1 = p1 - p0;
     let e2 = p2 - p0;
-    let ng = e1.cross(e2);
-    let ng = if ng.length_squared() > 0.0 && ng.is_finite() {
-        ng
-    } else {
-        Vec3::Z
-    };
+    let ng = winding_normal(corners);
 
     let ns = if !flat && mesh.normals.len() == mesh.positions.len() && !mesh.normals.is_empty() {
         let n = b0 * mesh.normals[i0] + b1 * mesh.normals[i1] + b2 * mesh.normals[i2];

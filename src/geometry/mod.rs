@@ -74,6 +74,31 @@ impl TriangleMesh {
     pub fn triangle(&self, prim: usize) -> [Vec3; 3] {
         self.indices[prim].map(|i| self.positions[i as usize])
     }
+
+    /// The vertex indices and corner positions of the triangle a hit with
+    /// primitive `prim` names, never panicking: `prim` is clamped into range
+    /// and a missing vertex reads as the origin. `None` for a mesh without
+    /// triangles. (Accelerators only report valid primitives; the clamping is
+    /// for hand-made hits.)
+    #[inline]
+    pub fn hit_triangle(&self, prim: u32) -> Option<([usize; 3], [Vec3; 3])> {
+        let prim = (prim as usize).min(self.indices.len().saturating_sub(1));
+        let idx = self.indices.get(prim)?.map(|i| i as usize);
+        let corner = |i: usize| self.positions.get(i).copied().unwrap_or(Vec3::ZERO);
+        Some((idx, idx.map(corner)))
+    }
+}
+
+/// The winding normal `(p1 − p0) × (p2 − p0)` of a triangle, not normalised;
+/// `+z` for a degenerate (zero-area or non-finite) one.
+#[inline]
+pub fn winding_normal([p0, p1, p2]: [Vec3; 3]) -> Vec3 {
+    let n = (p1 - p0).cross(p2 - p0);
+    if n.length_squared() > 0.0 && n.is_finite() {
+        n
+    } else {
+        Vec3::Z
+    }
 }
 
 /// A sphere in object space (ellipsoids are spheres under a non-uniform instance transform).

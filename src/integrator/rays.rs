@@ -3,7 +3,7 @@
 
 use crate::accel::Hit;
 use crate::geometry::interaction::{Detail, interaction_with, outgoing};
-use crate::geometry::{Ray, Shape, SurfaceInteraction, TriangleMesh};
+use crate::geometry::{Ray, Shape, SurfaceInteraction, TriangleMesh, winding_normal};
 use crate::math::fast;
 use crate::scene::Scene;
 use glam::{Vec2, Vec3};
@@ -91,22 +91,9 @@ enum Facing {
 /// (kept when within 1e-6 of unit length); the hit point only for a back
 /// face. `None` for a mesh without triangles (left to `interaction_with`).
 fn world_triangle_facing(mesh: &TriangleMesh, ray: &Ray, hit: &Hit) -> Option<Facing> {
-    let prim = (hit.prim as usize).min(mesh.indices.len().saturating_sub(1));
-    let idx = mesh.indices.get(prim)?;
-    let vertex = |i: u32| {
-        mesh.positions
-            .get(i as usize)
-            .copied()
-            .unwrap_or(Vec3::ZERO)
-    };
-    let (p0, p1, p2) = (vertex(idx[0]), vertex(idx[1]), vertex(idx[2]));
-    let n = (p1 - p0).cross(p2 - p0);
-    let n = if n.length_squared() > 0.0 && n.is_finite() {
-        n
-    } else {
-        Vec3::Z
-    };
-    let ng = fast::try_normalize(n).unwrap_or(Vec3::Z);
+    let (_, corners) = mesh.hit_triangle(hit.prim)?;
+    let [p0, p1, p2] = corners;
+    let ng = fast::try_normalize(winding_normal(corners)).unwrap_or(Vec3::Z);
     let wo = outgoing(ray.dir, ng);
     if wo.dot(ng) >= 0.0 {
         return Some(Facing::Front);

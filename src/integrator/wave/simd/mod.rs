@@ -21,7 +21,6 @@ use crate::integrator::RenderContext;
 use crate::integrator::path::{PathState, PathTracer};
 use crate::math::Rng;
 use crate::math::lanes::LANES;
-use glam::Vec3;
 use kernel::{KernelParams, VertexLanes};
 
 /// Shades the paths `candidates` (path index, index of its hit in `hits`), all
@@ -89,18 +88,11 @@ fn gather(
         let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(object.shape as usize) else {
             continue;
         };
-        // As `mesh_local`: the primitive clamped into range, missing corners at 0.
-        let prim = (hit.prim as usize).min(mesh.indices.len().saturating_sub(1));
-        let Some(idx) = mesh.indices.get(prim) else {
+        // The corners `mesh_local` reads (clamped primitive, missing ones at 0).
+        let Some((_, corners)) = mesh.hit_triangle(hit.prim) else {
             continue;
         };
-        let corner = |c: usize| {
-            mesh.positions
-                .get(idx[c] as usize)
-                .copied()
-                .unwrap_or(Vec3::ZERO)
-        };
-        let (mut c, mut b1, mut b2) = ([corner(0), corner(1), corner(2)], hit.u, hit.v);
+        let (mut c, mut b1, mut b2) = (corners, hit.u, hit.v);
         if let Some(xf) = &object.to_world {
             // World-space corners: the same point and normal as the
             // reference's object-space ones moved by `xf`, up to rounding.
