@@ -3,7 +3,7 @@
 
 use super::{LightSample, LightSource, ShapeSample, area_to_solid_angle};
 use crate::geometry::TriangleMesh;
-use crate::math::lanes::{F32s, LANES};
+use crate::math::lanes::{F32s, LANES, Mask, V3s};
 use crate::math::{AliasTable, PI, luminance, warp};
 use glam::{Affine3A, Vec2, Vec3};
 
@@ -82,6 +82,36 @@ impl MeshLight {
     /// World-space triangle `i` and its unit winding normal.
     pub fn triangle(&self, i: usize) -> ([Vec3; 3], Vec3) {
         (self.tris[i], self.normals[i])
+    }
+
+    /// The triangles `tri` of the lanes `these` into `corners` and `normals`
+    /// (the other lanes are left as they are): [`triangle`](Self::triangle)
+    /// lane-wise, written as selects so it compiles to gathers. An index past
+    /// the last triangle reads the last one (picks never are).
+    #[inline(always)]
+    pub fn triangle_lanes(
+        &self,
+        tri: &[u32; LANES],
+        these: Mask,
+        corners: &mut [V3s; 3],
+        normals: &mut V3s,
+    ) {
+        let n = self.tris.len().min(self.normals.len());
+        let (Some(last), tris, ns) = (n.checked_sub(1), &self.tris[..n], &self.normals[..n]) else {
+            return;
+        };
+        for (k, (&t, &on)) in tri.iter().zip(&these.0).enumerate() {
+            let t = (t as usize).min(last);
+            for (q, p) in corners.iter_mut().zip(&tris[t]) {
+                q.x.0[k] = if on { p.x } else { q.x.0[k] };
+                q.y.0[k] = if on { p.y } else { q.y.0[k] };
+                q.z.0[k] = if on { p.z } else { q.z.0[k] };
+            }
+            let m = ns[t];
+            normals.x.0[k] = if on { m.x } else { normals.x.0[k] };
+            normals.y.0[k] = if on { m.y } else { normals.y.0[k] };
+            normals.z.0[k] = if on { m.z } else { normals.z.0[k] };
+        }
     }
 
     /// The triangle [`sample`](Self::sample) picks with `u` (∝ area), and `u`

@@ -235,9 +235,79 @@ impl AliasTable {
         self.pmf[i]
     }
 
-    /// [`sample`](Self::sample) for each of 16 lanes: `(indices, pmfs)`.
+    /// [`sample`](Self::sample) for each of 16 lanes: `(indices, pmfs)`, bit
+    /// for bit the scalar picks. The same formulas run lane-wise in separate
+    /// passes (index, table lookups) so that they compile to vector code with
+    /// gathers rather than sixteen scalar picks.
     #[inline(always)]
     pub fn sample_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+        let Some(tables) = self.lane_tables() else {
+            return self.sample_lanes_scalar(u);
+        };
+        let (cell, scaled) = tables.cells(u);
+        let mut index = [0u32; LANES];
+        let mut pmf = F32s::splat(0.0);
+        for k in 0..LANES {
+            let i = cell[k];
+            let frac = scaled[k] - i as f32;
+            let j = if frac < tables.prob[i as usize] {
+                i
+            } else {
+                tables.alias(i)
+            };
+            index[k] = j;
+            pmf.0[k] = tables.pmf[j as usize];
+        }
+        (index, pmf)
+    }
+
+    /// [`sample_remapped`](Self::sample_remapped) for each of 16 lanes:
+    /// `(indices, remapped numbers)`, bit for bit the scalar picks (as
+    /// [`sample_lanes`](Self::sample_lanes)).
+    #[inline(always)]
+    pub fn sample_remapped_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+        let Some(tables) = self.lane_tables() else {
+            return self.sample_remapped_lanes_scalar(u);
+        };
+        let (cell, scaled) = tables.cells(u);
+        let mut index = [0u32; LANES];
+        let mut remapped = F32s::splat(0.0);
+        for k in 0..LANES {
+            let i = cell[k];
+            let frac = (scaled[k] - i as f32).clamp(0.0, 1.0);
+            let p = tables.prob[i as usize];
+            let (j, r) = if frac < p {
+                (i, frac / p)
+            } else {
+                (tables.alias(i), (frac - p) / (1.0 - p))
+            };
+            index[k] = j;
+            remapped.0[k] = if r.is_finite() {
+                r.clamp(0.0, 1.0 - f32::EPSILON)
+            } else {
+                0.5
+            };
+        }
+        (index, remapped)
+    }
+
+    /// The tables as equal-length slices with 32-bit indices, for the lane
+    /// picks; `None` for a table too long for 32-bit indices.
+    #[inline(always)]
+    fn lane_tables(&self) -> Option<LaneTables<'_>> {
+        let n = self.prob.len();
+        if n == 0 || n > u32::MAX as usize || self.alias.len() < n || self.pmf.len() < n {
+            return None;
+        }
+        Some(LaneTables {
+            prob: &self.prob[..n],
+            alias: &self.alias[..n],
+            pmf: &self.pmf[..n],
+            last: (n - 1) as u32,
+        })
+    }
+
+    fn sample_lanes_scalar(&self, u: F32s) -> ([u32; LANES], F32s) {
         let mut index = [0u32; LANES];
         let mut pmf = F32s::splat(0.0);
         for ((j, p), &u) in index.iter_mut().zip(&mut pmf.0).zip(&u.0) {
@@ -247,10 +317,7 @@ impl AliasTable {
         (index, pmf)
     }
 
-    /// [`sample_remapped`](Self::sample_remapped) for each of 16 lanes:
-    /// `(indices, remapped numbers)`.
-    #[inline(always)]
-    pub fn sample_remapped_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
+    fn sample_remapped_lanes_scalar(&self, u: F32s) -> ([u32; LANES], F32s) {
         let mut index = [0u32; LANES];
         let mut remapped = F32s::splat(0.0);
         for ((j, r), &u) in index.iter_mut().zip(&mut remapped.0).zip(&u.0) {
@@ -284,6 +351,38 @@ impl AliasTable {
     }
 }
 
+/// An [`AliasTable`]'s three tables, of one length `last + 1 ≥ 1`.
+struct LaneTables<'a> {
+    prob: &'a [f32],
+    alias: &'a [u32],
+    pmf: &'a [f32],
+    last: u32,
+}
+
+impl LaneTables<'_> {
+    /// Each lane's cell `min(⌊u·n⌋, n − 1)` (saturating, NaN to 0, as the
+    /// scalar `as usize`) and `u·n`.
+    #[inline(always)]
+    fn cells(&self, u: F32s) -> ([u32; LANES], [f32; LANES]) {
+        let n = self.prob.len() as f32;
+        let mut cell = [0u32; LANES];
+        let mut scaled = [0f32; LANES];
+        for k in 0..LANES {
+            scaled[k] = u.0[k] * n;
+            // `as u32` saturates as `as usize` does, and the cell is clamped
+            // below 2³² either way, so both give the scalar pick's cell.
+            cell[k] = (scaled[k] as u32).min(self.last);
+        }
+        (cell, scaled)
+    }
+
+    /// The alias of cell `i` (clamped into the table: aliases always are).
+    #[inline(always)]
+    fn alias(&self, i: u32) -> u32 {
+        self.alias[i as usize].min(self.last)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,15 +391,31 @@ mod tests {
     /// The lane-wise picks give exactly the scalar picks, lane by lane.
     #[test]
     fn lane_picks_equal_scalar_picks() {
-        let t = AliasTable::new(&[1.0, 0.0, 3.0, 6.0, 0.5, 2.5, 1e-8]);
+        let tables = [
+            AliasTable::new(&[1.0, 0.0, 3.0, 6.0, 0.5, 2.5, 1e-8]),
+            AliasTable::new(&[2.0]),
+            AliasTable::new(&[1.0, 3.0]),
+            AliasTable::new(&[0.0, 0.0, 0.0]),
+            AliasTable::new(&[1e30, 1e-30, f32::NAN, 5.0, 1.0]),
+        ];
         let mut rng = Rng::new(4, 9);
-        for _ in 0..500 {
+        for (round, t) in (0..2500).zip(tables.iter().cycle()) {
             let mut u = F32s::splat(0.0);
             for l in 0..LANES {
                 u.0[l] = rng.next_f32();
             }
             u.0[0] = 0.0;
             u.0[1] = 1.0 - f32::EPSILON / 2.0;
+            // Numbers a caller should never pass still pick as the scalar code does.
+            if round % 3 == 0 {
+                u.0[2] = f32::NAN;
+                u.0[3] = 1.0;
+                u.0[4] = -0.25;
+                u.0[5] = 7.5;
+                u.0[6] = f32::INFINITY;
+                u.0[7] = -f32::INFINITY;
+                u.0[8] = 1e20;
+            }
             let (idx, pmf) = t.sample_lanes(u);
             let (ridx, r) = t.sample_remapped_lanes(u);
             for l in 0..LANES {
@@ -308,6 +423,7 @@ mod tests {
                 assert_eq!((idx[l] as usize, pmf.0[l].to_bits()), (j, p.to_bits()));
                 let (j, _, q) = t.sample_remapped(u.0[l]);
                 assert_eq!((ridx[l] as usize, r.0[l].to_bits()), (j, q.to_bits()));
+                assert_eq!(t.sample_lanes_scalar(u).0[l] as usize, t.sample(u.0[l]).0);
             }
         }
     }

@@ -292,6 +292,16 @@ impl V3s {
         }
     }
 
+    /// `v` in every lane.
+    #[inline(always)]
+    pub fn from_vec3(v: glam::Vec3) -> V3s {
+        V3s {
+            x: F32s::splat(v.x),
+            y: F32s::splat(v.y),
+            z: F32s::splat(v.z),
+        }
+    }
+
     /// Lane `i` as a scalar vector.
     #[inline(always)]
     pub fn lane(&self, i: usize) -> glam::Vec3 {

@@ -6,7 +6,7 @@
 //! (`reach_surface`, `on_emitter_hit`, `sample_ld`, `roulette`,
 //! `continue_path`), written lane-wise with the same formulas in the same
 //! order and drawing from each path's own stream in the same order; those
-//! steps are the specification (`tests/path_simd.rs` holds the kernel to them).
+//! steps are the specification (`tests/path_wave.rs` holds the kernel to them).
 //! What differs is rounding: sine and cosine come from a polynomial, and
 //! `1/√x` is computed exactly rather than from the hardware estimate.
 //!
@@ -330,12 +330,8 @@ fn sample_lights(
     };
     // The mesh-light lanes' triangles, gathered for the lane-wise part.
     let mut mesh = Mask::splat(false);
-    let (mut q0, mut q1, mut q2, mut qn) = (
-        V3s::splat(0.0),
-        V3s::splat(0.0),
-        V3s::splat(0.0),
-        V3s::splat(0.0),
-    );
+    let mut q = [V3s::splat(0.0); 3];
+    let mut qn = V3s::splat(0.0);
     let mut ur = F32s::splat(0.0);
     let mut inv_area = F32s::splat(0.0);
     let mut two_sided = Mask::splat(false);
@@ -360,14 +356,8 @@ fn sample_lights(
         }
         if let Some(Light::Mesh { light: m, .. }) = lights.get(light) {
             let (tri, u) = m.pick_triangle_lanes(ux);
-            for i in (0..LANES).filter(|&i| these.0[i]) {
-                let ([a, b, c], n) = m.triangle(tri[i] as usize);
-                q0.set_lane(i, a);
-                q1.set_lane(i, b);
-                q2.set_lane(i, c);
-                qn.set_lane(i, n);
-                out.li.set_lane(i, m.radiance);
-            }
+            m.triangle_lanes(&tri, these, &mut q, &mut qn);
+            out.li = these.select3(V3s::from_vec3(m.radiance), out.li);
             mesh = mesh | these;
             ur = these.select(u, ur);
             inv_area = these.select(F32s::splat(1.0 / m.area), inv_area);
@@ -391,7 +381,7 @@ fn sample_lights(
         // `warp::uniform_triangle`, then `ShapeSample::from_area`.
         let su = ur.sqrt();
         let (b1, b2) = (1.0 - su, uy * su);
-        let target = q0.scale(1.0 - b1 - b2) + q1.scale(b1) + q2.scale(b2);
+        let target = q[0].scale(1.0 - b1 - b2) + q[1].scale(b1) + q[2].scale(b2);
         let d = target - s.p;
         let d2 = d.length_squared();
         let inv_distance = 1.0 / d2.sqrt();
@@ -478,8 +468,21 @@ fn continue_path(
     let ux = v.rng.next_f32(continues);
     let uy = v.rng.next_f32(continues);
     let cos_o = s.lo.z;
-    let uniform = uniform_hemisphere(ux, uy);
-    let cosine = cosine_hemisphere(ux, uy);
+    // Each warp only where some lane takes it (the others' `local` is unused:
+    // BRDF lanes are sampled below, and lanes that stop are masked off).
+    let none = V3s::splat(0.0);
+    let takes_cosine = continues & v.cosine;
+    let takes_uniform = continues & !v.cosine & !v.brdf;
+    let cosine = if takes_cosine.any() {
+        cosine_hemisphere(ux, uy)
+    } else {
+        none
+    };
+    let uniform = if takes_uniform.any() {
+        uniform_hemisphere(ux, uy)
+    } else {
+        none
+    };
     let mut local = v.cosine.select3(cosine, uniform);
     let mut sampled = Mask::splat(true);
     let scalar = continues & v.brdf & v.has_smooth & cos_o.gt(zero);
