@@ -100,8 +100,9 @@ impl MeshLight {
         let (Some(last), tris, ns) = (n.checked_sub(1), &self.tris[..n], &self.normals[..n]) else {
             return;
         };
-        for (k, (&t, &on)) in tri.iter().zip(&these.0).enumerate() {
+        for (k, &t) in tri.iter().enumerate() {
             let t = (t as usize).min(last);
+            let on = these.get(k);
             for (q, p) in corners.iter_mut().zip(&tris[t]) {
                 q.x.0[k] = if on { p.x } else { q.x.0[k] };
                 q.y.0[k] = if on { p.y } else { q.y.0[k] };

@@ -24,9 +24,18 @@ pub const LANES: usize = 16;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct F32s(pub [f32; LANES]);
 
-/// [`LANES`] booleans, the result of a lane-wise comparison.
+/// [`LANES`] booleans, the result of a lane-wise comparison. Each lane is
+/// stored as a vector compare leaves it, all ones (true) or all zeros
+/// (false) in 32 bits, so logic and selects compile to one vector
+/// instruction each (bytes of `bool` cost a conversion at every use).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Mask(pub [bool; LANES]);
+pub struct Mask([u32; LANES]);
+
+/// A lane of [`Mask`]: all ones for true, zero for false.
+#[inline(always)]
+fn lane_bits(b: bool) -> u32 {
+    (b as u32).wrapping_neg()
+}
 
 /// [`LANES`] three-vectors (x, y and z each a vector of lanes).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,9 +65,9 @@ fn zip(a: F32s, b: F32s, f: impl Fn(f32, f32) -> f32) -> F32s {
 
 #[inline(always)]
 fn compare(a: F32s, b: F32s, f: impl Fn(f32, f32) -> bool) -> Mask {
-    let mut r = [false; LANES];
+    let mut r = [0; LANES];
     for i in 0..LANES {
-        r[i] = f(a.0[i], b.0[i]);
+        r[i] = lane_bits(f(a.0[i], b.0[i]));
     }
     Mask(r)
 }
@@ -159,9 +168,9 @@ impl F32s {
     /// Lanes that are finite (neither NaN nor infinite).
     #[inline(always)]
     pub fn is_finite(self) -> Mask {
-        let mut r = [false; LANES];
+        let mut r = [0; LANES];
         for i in 0..LANES {
-            r[i] = self.0[i].is_finite();
+            r[i] = lane_bits(self.0[i].is_finite());
         }
         Mask(r)
     }
@@ -217,20 +226,50 @@ fn sin_cos_lane(x: f32) -> (f32, f32) {
 impl Mask {
     #[inline(always)]
     pub fn splat(b: bool) -> Mask {
-        Mask([b; LANES])
+        Mask([lane_bits(b); LANES])
+    }
+
+    /// Lane `i` is `f(i)`.
+    #[inline(always)]
+    pub fn from_fn(mut f: impl FnMut(usize) -> bool) -> Mask {
+        let mut r = [0; LANES];
+        for i in 0..LANES {
+            r[i] = lane_bits(f(i));
+        }
+        Mask(r)
+    }
+
+    /// Lane `i` (`i < LANES`).
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> bool {
+        self.0[i] != 0
+    }
+
+    /// Sets lane `i` (`i < LANES`) to `b`.
+    #[inline(always)]
+    pub fn set(&mut self, i: usize, b: bool) {
+        self.0[i] = lane_bits(b);
+    }
+
+    /// The lanes that are set, in order.
+    #[inline(always)]
+    pub fn lanes(self) -> impl Iterator<Item = usize> {
+        (0..LANES).filter(move |&i| self.get(i))
     }
 
     #[inline(always)]
     pub fn any(self) -> bool {
-        self.0.iter().any(|&b| b)
+        self.0.iter().fold(0, |a, &b| a | b) != 0
     }
 
-    /// `a` where the mask is set, else `b`.
+    /// `a` where the mask is set, else `b` (bit for bit: a lane's bits are
+    /// taken whole from one side).
     #[inline(always)]
     pub fn select(self, a: F32s, b: F32s) -> F32s {
         let mut r = [0.0; LANES];
         for i in 0..LANES {
-            r[i] = if self.0[i] { a.0[i] } else { b.0[i] };
+            let m = self.0[i];
+            r[i] = f32::from_bits((a.0[i].to_bits() & m) | (b.0[i].to_bits() & !m));
         }
         F32s(r)
     }
@@ -250,7 +289,7 @@ impl BitAnd for Mask {
     type Output = Mask;
     #[inline(always)]
     fn bitand(self, b: Mask) -> Mask {
-        let mut r = [false; LANES];
+        let mut r = [0; LANES];
         for i in 0..LANES {
             r[i] = self.0[i] & b.0[i];
         }
@@ -262,7 +301,7 @@ impl BitOr for Mask {
     type Output = Mask;
     #[inline(always)]
     fn bitor(self, b: Mask) -> Mask {
-        let mut r = [false; LANES];
+        let mut r = [0; LANES];
         for i in 0..LANES {
             r[i] = self.0[i] | b.0[i];
         }
@@ -274,7 +313,7 @@ impl Not for Mask {
     type Output = Mask;
     #[inline(always)]
     fn not(self) -> Mask {
-        let mut r = [false; LANES];
+        let mut r = [0; LANES];
         for i in 0..LANES {
             r[i] = !self.0[i];
         }
@@ -409,6 +448,40 @@ impl Neg for V3s {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Masks hold what was set and compared, select takes each lane's bits
+    /// whole (NaN payloads, signed zeros), and the logic is lane-wise.
+    #[test]
+    fn masks_select_whole_lanes_and_combine_lane_wise() {
+        let a = F32s(std::array::from_fn(|i| match i % 4 {
+            0 => f32::from_bits(0x7fc0_1234),
+            1 => -0.0,
+            2 => i as f32,
+            _ => f32::NEG_INFINITY,
+        }));
+        let b = F32s(std::array::from_fn(|i| -(i as f32) - 0.5));
+        let m = Mask::from_fn(|i| i % 3 == 0);
+        let picked = m.select(a, b);
+        for i in 0..LANES {
+            assert_eq!(m.get(i), i % 3 == 0);
+            let want = if i % 3 == 0 { a.0[i] } else { b.0[i] };
+            assert_eq!(picked.0[i].to_bits(), want.to_bits(), "lane {i}");
+        }
+        let n = Mask::from_fn(|i| i % 2 == 0);
+        for i in 0..LANES {
+            assert_eq!((m & n).get(i), m.get(i) && n.get(i));
+            assert_eq!((m | n).get(i), m.get(i) || n.get(i));
+            assert_eq!((!m).get(i), !m.get(i));
+        }
+        assert_eq!(m.lanes().collect::<Vec<_>>(), vec![0, 3, 6, 9, 12, 15]);
+        assert!(m.any() && !Mask::splat(false).any() && Mask::splat(true).any());
+        let mut one = Mask::splat(false);
+        one.set(LANES - 1, true);
+        assert!(one.any() && one.get(LANES - 1) && !one.get(0));
+        let lt = b.lt(F32s::splat(-3.0));
+        assert_eq!(lt.lanes().next(), Some(3));
+        assert!(!a.is_finite().get(0) && a.is_finite().get(1) && !a.is_finite().get(3));
+    }
 
     #[test]
     fn sin_cos_matches_libm_over_two_turns() {

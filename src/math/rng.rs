@@ -85,8 +85,8 @@ impl RngLanes {
             let next = old.wrapping_mul(Rng::MULT).wrapping_add(self.inc[i]);
             let xorshifted = (((old >> 18) ^ old) >> 27) as u32;
             let bits = xorshifted.rotate_right((old >> 59) as u32);
-            self.state[i] = if mask.0[i] { next } else { old };
-            r[i] = if mask.0[i] {
+            self.state[i] = if mask.get(i) { next } else { old };
+            r[i] = if mask.get(i) {
                 (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32)
             } else {
                 0.0
@@ -133,10 +133,10 @@ mod tests {
             inc: std::array::from_fn(|i| scalar[i].to_parts().1),
         };
         for round in 0..50 {
-            let mask = Mask(std::array::from_fn(|i| (i + round) % 3 != 0));
+            let mask = Mask::from_fn(|i| (i + round) % 3 != 0);
             let got = lanes.next_f32(mask);
             for i in 0..LANES {
-                if mask.0[i] {
+                if mask.get(i) {
                     assert_eq!(got.0[i], scalar[i].next_f32());
                 }
             }

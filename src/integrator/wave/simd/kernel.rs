@@ -137,16 +137,16 @@ impl VertexLanes {
         strategy: SamplingStrategy,
     ) {
         self.object[i] = object;
-        self.glossy.0[i] = !o.diffuse_only;
-        self.cosine.0[i] = strategy == SamplingStrategy::Cosine;
-        self.brdf.0[i] = strategy == SamplingStrategy::Brdf;
+        self.glossy.set(i, !o.diffuse_only);
+        self.cosine.set(i, strategy == SamplingStrategy::Cosine);
+        self.brdf.set(i, strategy == SamplingStrategy::Brdf);
         self.f.set_lane(i, o.f);
         self.reflectance.set_lane(i, o.reflectance);
-        self.has_smooth.0[i] = o.has_smooth;
-        self.emits.0[i] = o.emitter.is_some();
+        self.has_smooth.set(i, o.has_smooth);
+        self.emits.set(i, o.emitter.is_some());
         if let Some(e) = &o.emitter {
             self.radiance.set_lane(i, e.radiance);
-            self.two_sided.0[i] = e.two_sided;
+            self.two_sided.set(i, e.two_sided);
             self.inv_area.0[i] = e.inv_area;
             self.light_pmf.0[i] = e.pmf;
         }
@@ -183,11 +183,11 @@ pub fn shade(v: &mut VertexLanes, params: &KernelParams<'_>) {
     let s = surface(v);
     // reach_surface: a camera ray meeting a back face goes to the scalar steps
     // (culling or the back-face count); nothing else applies to these objects.
-    let first = Mask(std::array::from_fn(|i| v.depth[i] == 0));
+    let first = Mask::from_fn(|i| v.depth[i] == 0);
     v.bail = v.active & first & !s.front_face;
     let live = v.active & !v.bail;
     let emitted = on_emitter_hit(v, &s, tracer.nee);
-    let bounce = Mask(std::array::from_fn(|i| tracer.may_bounce(v.depth[i])));
+    let bounce = Mask::from_fn(|i| tracer.may_bounce(v.depth[i]));
     sample_ld(v, &s, live & bounce, live & !bounce, params);
     let (continues, scale) = roulette(v, live, bounce, emitted, tracer);
     v.shadow_c = v.shadow_c.scale(scale);
@@ -342,18 +342,13 @@ fn sample_lights(
     // One pass per distinct light among the lanes (most scenes have one or a
     // few): a mesh light's lanes pick their triangles together.
     let mut todo = draws;
-    while let Some(first) = (0..LANES).find(|&i| todo.0[i]) {
+    while let Some(first) = todo.lanes().next() {
         let light = picked[first];
-        let mut these = Mask::splat(false);
-        for ((t, &d), &p) in these.0.iter_mut().zip(&todo.0).zip(&picked) {
-            *t = d && p == light;
-        }
+        let these = todo & Mask::from_fn(|i| picked[i] == light);
         todo = todo & !these;
         let light = light as usize;
         let can_be_hit = lights.can_be_hit(light);
-        for i in 0..LANES {
-            out.findable.0[i] |= these.0[i] && bouncing.0[i] && can_be_hit;
-        }
+        out.findable = out.findable | (these & bouncing & Mask::splat(can_be_hit));
         if let Some(Light::Mesh { light: m, .. }) = lights.get(light) {
             let (tri, u) = m.pick_triangle_lanes(ux);
             m.triangle_lanes(&tri, these, &mut q, &mut qn);
@@ -364,17 +359,17 @@ fn sample_lights(
             two_sided = two_sided | (these & Mask::splat(m.two_sided));
             continue;
         }
-        for i in (0..LANES).filter(|&i| these.0[i]) {
+        for i in these.lanes() {
             let Some(ls) = lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i]))
             else {
                 continue;
             };
-            out.sampled.0[i] = true;
+            out.sampled.set(i, true);
             out.wi.set_lane(i, ls.wi);
             out.li.set_lane(i, ls.li);
             out.distance.0[i] = ls.distance;
             out.pdf.0[i] = ls.pdf;
-            out.findable.0[i] &= !ls.delta;
+            out.findable.set(i, out.findable.get(i) && !ls.delta);
         }
     }
     if mesh.any() {
@@ -427,7 +422,7 @@ fn roulette(
             ((p.x + p.y + p.z) / 3.0).min(one)
         }
         Roulette::Unbiased => {
-            let deep = Mask(std::array::from_fn(|i| v.depth[i] >= tracer.rr_depth));
+            let deep = Mask::from_fn(|i| v.depth[i] >= tracer.rr_depth);
             let b = v.beta;
             deep.select(b.x.max(b.y).max(b.z).min(one), one)
         }
@@ -489,11 +484,11 @@ fn continue_path(
     if scalar.any() {
         let lo = s.lo;
         for i in 0..LANES {
-            if scalar.0[i] {
+            if scalar.get(i) {
                 let u = glam::Vec2::new(ux.0[i], uy.0[i]);
                 match model(params.fast, v.object[i]).sample_mixture(lo.lane(i), u) {
                     Some(li) => local.set_lane(i, li),
-                    None => sampled.0[i] = false,
+                    None => sampled.set(i, false),
                 }
             }
         }
@@ -528,7 +523,7 @@ fn continue_path(
     v.origin = ok.select3(offset_origin(s, wi, params.eps), v.origin);
     v.dir = ok.select3(wi, v.dir);
     for i in 0..LANES {
-        if ok.0[i] {
+        if ok.get(i) {
             v.depth[i] += 1;
         }
     }
@@ -633,7 +628,7 @@ fn smooth_eval_cos(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene)
     if glossy.any() {
         let lo = s.lo;
         for i in 0..LANES {
-            if glossy.0[i] {
+            if glossy.get(i) {
                 out.set_lane(i, model(fast, v.object[i]).eval_cos(lo.lane(i), li.lane(i)));
             }
         }
@@ -664,7 +659,7 @@ fn strategy_pdf(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene) ->
     if brdf.any() {
         let lo = s.lo;
         for i in 0..LANES {
-            if brdf.0[i] {
+            if brdf.get(i) {
                 out.0[i] = model(fast, v.object[i]).pdf_mixture(lo.lane(i), li.lane(i));
             }
         }

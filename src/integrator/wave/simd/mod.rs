@@ -102,7 +102,7 @@ fn gather(
                 (b1, b2) = (b2, b1);
             }
         }
-        v.active.0[lane] = true;
+        v.active.set(lane, true);
         v.p0.set_lane(lane, c[0]);
         v.p1.set_lane(lane, c[1]);
         v.p2.set_lane(lane, c[2]);
@@ -116,7 +116,7 @@ fn gather(
         v.potential.set_lane(lane, path.potential);
         v.l.set_lane(lane, path.l);
         v.depth[lane] = path.depth;
-        v.has_prev_pdf.0[lane] = path.prev_pdf.is_some();
+        v.has_prev_pdf.set(lane, path.prev_pdf.is_some());
         v.prev_pdf.0[lane] = path.prev_pdf.unwrap_or(0.0);
         v.prev_p.set_lane(lane, path.prev_p);
         (v.rng.state[lane], v.rng.inc[lane]) = rng.to_parts();
@@ -134,7 +134,7 @@ fn scatter(
     bailed: &mut Vec<(u8, u8)>,
 ) {
     for (lane, &(i, k)) in chunk.iter().enumerate() {
-        if !v.active.0[lane] || v.bail.0[lane] {
+        if !v.active.get(lane) || v.bail.get(lane) {
             bailed.push((i, k));
             continue;
         }
@@ -143,14 +143,14 @@ fn scatter(
         path.potential = v.potential.lane(lane);
         path.l = v.l.lane(lane);
         path.depth = v.depth[lane];
-        path.prev_pdf = v.has_prev_pdf.0[lane].then_some(v.prev_pdf.0[lane]);
+        path.prev_pdf = v.has_prev_pdf.get(lane).then_some(v.prev_pdf.0[lane]);
         path.prev_p = v.prev_p.lane(lane);
-        path.alive = v.alive.0[lane];
+        path.alive = v.alive.get(lane);
         if path.alive {
             path.ray = kernel::next_ray(v, lane);
         }
         rngs[i as usize] = Rng::from_parts(v.rng.state[lane], v.rng.inc[lane]);
-        if v.has_shadow.0[lane] {
+        if v.has_shadow.get(lane) {
             shadow.push(
                 i as usize,
                 kernel::shadow_ray(v, lane),
