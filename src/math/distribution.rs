@@ -245,19 +245,14 @@ impl AliasTable {
             return self.sample_lanes_scalar(u);
         };
         let (cell, scaled) = tables.cells(u);
+        let prob = tables.lookup(tables.prob, &cell);
+        let alias = tables.aliases(&cell);
         let mut index = [0u32; LANES];
-        let mut pmf = F32s::splat(0.0);
         for k in 0..LANES {
-            let i = cell[k];
-            let frac = scaled[k] - i as f32;
-            let j = if frac < tables.prob[i as usize] {
-                i
-            } else {
-                tables.alias(i)
-            };
-            index[k] = j;
-            pmf.0[k] = tables.pmf[j as usize];
+            let frac = scaled[k] - cell[k] as f32;
+            index[k] = if frac < prob[k] { cell[k] } else { alias[k] };
         }
+        let pmf = F32s(tables.lookup(tables.pmf, &index));
         (index, pmf)
     }
 
@@ -270,16 +265,17 @@ impl AliasTable {
             return self.sample_remapped_lanes_scalar(u);
         };
         let (cell, scaled) = tables.cells(u);
+        let prob = tables.lookup(tables.prob, &cell);
+        let alias = tables.aliases(&cell);
         let mut index = [0u32; LANES];
         let mut remapped = F32s::splat(0.0);
         for k in 0..LANES {
-            let i = cell[k];
-            let frac = (scaled[k] - i as f32).clamp(0.0, 1.0);
-            let p = tables.prob[i as usize];
+            let frac = (scaled[k] - cell[k] as f32).clamp(0.0, 1.0);
+            let p = prob[k];
             let (j, r) = if frac < p {
-                (i, frac / p)
+                (cell[k], frac / p)
             } else {
-                (tables.alias(i), (frac - p) / (1.0 - p))
+                (alias[k], (frac - p) / (1.0 - p))
             };
             index[k] = j;
             remapped.0[k] = if r.is_finite() {
@@ -365,23 +361,67 @@ impl LaneTables<'_> {
     #[inline(always)]
     fn cells(&self, u: F32s) -> ([u32; LANES], [f32; LANES]) {
         let n = self.prob.len() as f32;
-        let mut cell = [0u32; LANES];
         let mut scaled = [0f32; LANES];
         for k in 0..LANES {
             scaled[k] = u.0[k] * n;
-            // `as u32` saturates as `as usize` does, and the cell is clamped
-            // below 2³² either way, so both give the scalar pick's cell.
-            cell[k] = (scaled[k] as u32).min(self.last);
+        }
+        let mut cell = [0u32; LANES];
+        if self.prob.len() <= SELECT_LOOKUP_MAX {
+            // The same cell found in floats (exact: n − 1 < 2²⁴), then matched
+            // to its index: the saturating float-to-integer cast does not
+            // vectorize. Negative and NaN go to 0, as the cast sends them.
+            let top = self.last as f32;
+            let mut floor = [0f32; LANES];
+            for k in 0..LANES {
+                let x = if scaled[k] >= 0.0 { scaled[k] } else { 0.0 };
+                floor[k] = x.min(top).floor();
+            }
+            for j in 1..=self.last {
+                for k in 0..LANES {
+                    cell[k] = if floor[k] == j as f32 { j } else { cell[k] };
+                }
+            }
+        } else {
+            for k in 0..LANES {
+                // `as u32` saturates as `as usize` does, and the cell is
+                // clamped below 2³² either way: both give the scalar's cell.
+                cell[k] = (scaled[k] as u32).min(self.last);
+            }
         }
         (cell, scaled)
     }
 
-    /// The alias of cell `i` (clamped into the table: aliases always are).
+    /// `table[cell[k]]` for every lane (cells are at most `last`, and
+    /// `table` has `last + 1` entries). Small tables are read by compares and
+    /// selects, which vectorize; larger ones entry by entry.
     #[inline(always)]
-    fn alias(&self, i: u32) -> u32 {
-        self.alias[i as usize].min(self.last)
+    fn lookup<T: Copy + Default>(&self, table: &[T], cell: &[u32; LANES]) -> [T; LANES] {
+        let mut r = [table.first().copied().unwrap_or_default(); LANES];
+        if table.len() <= SELECT_LOOKUP_MAX {
+            for (j, &t) in (0u32..).zip(table).skip(1) {
+                for k in 0..LANES {
+                    r[k] = if cell[k] == j { t } else { r[k] };
+                }
+            }
+        } else {
+            for k in 0..LANES {
+                r[k] = table[(cell[k] as usize).min(table.len() - 1)];
+            }
+        }
+        r
+    }
+
+    /// The aliases of the lanes' cells (clamped into the table: aliases always are).
+    #[inline(always)]
+    fn aliases(&self, cell: &[u32; LANES]) -> [u32; LANES] {
+        self.lookup(self.alias, cell).map(|a| a.min(self.last))
     }
 }
+
+/// Tables of at most this many entries are read lane-wise by selects
+/// ([`LaneTables::lookup`]): one compare and blend per entry beats sixteen
+/// scalar loads where the vectorizer emits no gathers.
+const SELECT_LOOKUP_MAX: usize = 8;
 
 #[cfg(test)]
 mod tests {
@@ -397,6 +437,9 @@ mod tests {
             AliasTable::new(&[1.0, 3.0]),
             AliasTable::new(&[0.0, 0.0, 0.0]),
             AliasTable::new(&[1e30, 1e-30, f32::NAN, 5.0, 1.0]),
+            // Longer than the select lookup takes: read entry by entry.
+            AliasTable::new(&(0..21).map(|i| ((i * 7) % 5) as f32).collect::<Vec<_>>()),
+            AliasTable::new(&[1.0; 9]),
         ];
         let mut rng = Rng::new(4, 9);
         for (round, t) in (0..2500).zip(tables.iter().cycle()) {
