@@ -355,6 +355,8 @@ struct LaneTables<'a> {
     last: u32,
 }
 
+// Indexed loops over the lanes are the form the vectorizer reads best.
+#[allow(clippy::needless_range_loop)]
 impl LaneTables<'_> {
     /// Each lane's cell `min(⌊u·n⌋, n − 1)` (saturating, NaN to 0, as the
     /// scalar `as usize`) and `u·n`.
