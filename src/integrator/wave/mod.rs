@@ -50,12 +50,13 @@ pub fn trace(
     out: &mut [Vec3],
 ) {
     let n = rays.len().min(rngs.len()).min(out.len());
+    let mut scratch = simd::Scratch::new();
     for ((rays, rngs), out) in rays[..n]
         .chunks(WAVE)
         .zip(rngs[..n].chunks_mut(WAVE))
         .zip(out[..n].chunks_mut(WAVE))
     {
-        Wave::new(rays).run(tracer, ctx, rngs, stats, out);
+        Wave::new(rays).run(tracer, ctx, rngs, stats, out, &mut scratch);
     }
 }
 
@@ -92,6 +93,7 @@ impl Wave {
         rngs: &mut [Rng],
         stats: &mut RenderStats,
         out: &mut [Vec3],
+        scratch: &mut simd::Scratch,
     ) {
         let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
         let mut hits: [Option<Hit>; WAVE] = [None; WAVE];
@@ -140,6 +142,7 @@ impl Wave {
                     &candidates,
                     &mut shadow,
                     &mut bailed,
+                    scratch,
                 );
                 stats.simd_vertices += (candidates.len() - bailed.len()) as u64;
             }

@@ -23,6 +23,16 @@ use crate::math::Rng;
 use crate::math::lanes::LANES;
 use kernel::{KernelParams, VertexLanes};
 
+/// The kernel's lanes, kept for a whole wave: refilling only the active lanes
+/// (the others are masked off) saves clearing kilobytes per step.
+pub(super) struct Scratch(VertexLanes);
+
+impl Scratch {
+    pub(super) fn new() -> Self {
+        Scratch(VertexLanes::empty(Rng::new(0, 0).to_parts()))
+    }
+}
+
 /// Shades the paths `candidates` (path index, index of its hit in `hits`), all
 /// hitting objects of `ctx.fast`, one vertex each: their light samples go to
 /// `shadow`; the candidates the kernel does not shade are appended to `bailed`.
@@ -36,6 +46,7 @@ pub(super) fn shade(
     candidates: &[(u8, u8)],
     shadow: &mut ShadowQueue,
     bailed: &mut Vec<(u8, u8)>,
+    scratch: &mut Scratch,
 ) {
     let params = KernelParams {
         tracer,
@@ -43,16 +54,11 @@ pub(super) fn shade(
         eps: ctx.scene.shadow_ray_epsilon,
         fast: &ctx.fast,
     };
-    let Some(&(first, _)) = candidates.first() else {
-        return;
-    };
-    // One set of lanes for every chunk: refilling only the active lanes (the
-    // others are masked off) saves clearing kilobytes per chunk.
-    let mut lanes = VertexLanes::empty(rngs[first as usize].to_parts());
+    let lanes = &mut scratch.0;
     for chunk in candidates.chunks(LANES) {
-        gather(&mut lanes, tracer, ctx, paths, rngs, hits, chunk);
-        shade_lanes(&mut lanes, &params);
-        scatter(&lanes, paths, rngs, chunk, shadow, bailed);
+        gather(lanes, tracer, ctx, paths, rngs, hits, chunk);
+        shade_lanes(lanes, &params);
+        scatter(lanes, paths, rngs, chunk, shadow, bailed);
     }
 }
 
