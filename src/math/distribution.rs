@@ -237,8 +237,10 @@ impl AliasTable {
 
     /// [`sample`](Self::sample) for each of 16 lanes: `(indices, pmfs)`, bit
     /// for bit the scalar picks. The same formulas run lane-wise in separate
-    /// passes (index, table lookups) so that they compile to vector code with
-    /// gathers rather than sixteen scalar picks.
+    /// passes (cells, table lookups), so that for small tables they compile
+    /// to vector compares and selects rather than sixteen scalar picks (the
+    /// vectorizer emits no gathers for the larger ones, which are read entry
+    /// by entry).
     #[inline(always)]
     pub fn sample_lanes(&self, u: F32s) -> ([u32; LANES], F32s) {
         let Some(tables) = self.lane_tables() else {
