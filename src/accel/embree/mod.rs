@@ -98,6 +98,30 @@ fn shape_geometry(device: &Device, shape: &Shape) -> Result<Option<Geometry>, Ac
     }
 }
 
+/// Scenes of at most this many directly held primitives may take Embree's
+/// low-quality build ([`low_quality_build_pays`]).
+const LOW_QUALITY_MAX_PRIMITIVES: usize = 256;
+
+/// Whether the top-level scene, holding `triangles` triangles and `others`
+/// spheres and instances, traces faster built by Embree's low-quality
+/// (Morton) builder than by its default SAH one. Measured with `ember bench`
+/// (1 thread, Debian's Embree 3.13.5), low against default:
+/// - the bench Cornell box (38 triangles): random rays +31 %, camera rays
+///   +7 %, shadow rays +25 %; its render 13 % faster;
+/// - the 2018 path-tracing box (14 triangles, 2 spheres): random rays +19 %,
+///   camera rays −11 %; its render 10–15 % faster;
+/// - glossy_area_sphere (10 triangles, 3 spheres and instances): random rays
+///   +11 %, camera rays −24 %; its (camera-heavy) render about the same;
+/// - `course-2019/hw1/spheres` (2 triangles, 5 spheres): 12 % slower;
+/// - the Audi TT: camera rays −23 %; bunny, dragon, science tree: unchanged.
+///
+/// A sphere or instance in a leaf is a callback or a child traversal, which
+/// the low-quality tree's fuller leaves make dearer: the ratio below
+/// separates the measured wins from the losses.
+fn low_quality_build_pays(triangles: usize, others: usize) -> bool {
+    triangles + others <= LOW_QUALITY_MAX_PRIMITIVES && others * 4 <= triangles
+}
+
 /// The world-space geometry of `instance` when it is a still, non-empty mesh
 /// whose moved vertices are all finite; `None` otherwise (it stays an instance:
 /// a scale that overflows is the instance transform's to apply, per ray).
@@ -191,6 +215,9 @@ impl EmbreeAccel {
         let mut top = SceneBuilder::new(device, traversal).map_err(embree_err)?;
         let mut prototypes: HashMap<u32, Option<Arc<Scene>>> = HashMap::new();
         let mut users = vec![0u32; shapes.len()];
+        // What the top-level scene holds directly: triangles, and primitives
+        // answered by callbacks or child scenes (spheres, instances).
+        let (mut triangles, mut others) = (0usize, 0usize);
         for instance in instances {
             users[instance.shape as usize] += 1;
         }
@@ -200,6 +227,10 @@ impl EmbreeAccel {
             if instance.is_identity() {
                 if let Some(g) = shape_geometry(device, shape)? {
                     top.attach(&g, id).map_err(embree_err)?;
+                    match shape {
+                        Shape::Mesh(m) => triangles += m.indices.len(),
+                        _ => others += 1,
+                    }
                 }
                 continue;
             }
@@ -207,6 +238,9 @@ impl EmbreeAccel {
                 && let Some(g) = flattened_mesh(device, shape, instance)?
             {
                 top.attach(&g, id).map_err(embree_err)?;
+                if let Shape::Mesh(m) = shape {
+                    triangles += m.indices.len();
+                }
                 continue;
             }
             let proto = match prototypes.get(&instance.shape) {
@@ -225,6 +259,10 @@ impl EmbreeAccel {
             };
             top.attach_instance(&proto, &steps, id)
                 .map_err(embree_err)?;
+            others += 1;
+        }
+        if low_quality_build_pays(triangles, others) {
+            top.use_low_quality_build().map_err(embree_err)?;
         }
         let scene = top.commit().map_err(embree_err)?;
         let is_sphere = instances

@@ -91,6 +91,15 @@ impl SceneBuilder {
         Ok(())
     }
 
+    /// Builds this scene with Embree's low-quality (Morton-code) builder
+    /// instead of its default SAH one: faster to trace for a handful of large
+    /// triangles (see `EmbreeAccel::on_device`).
+    pub fn use_low_quality_build(&mut self) -> Result<(), String> {
+        // SAFETY: `raw` is a valid, uncommitted scene.
+        unsafe { ffi::rtcSetSceneBuildQuality(self.raw, ffi::RTC_BUILD_QUALITY_LOW) };
+        self.device.check("rtcSetSceneBuildQuality")
+    }
+
     /// Builds the acceleration structure. Surfaces every error Embree reported
     /// while this scene was assembled.
     pub fn commit(mut self) -> Result<Scene, String> {

@@ -539,3 +539,16 @@ fn a_thousand_instances_of_one_sphere_share_one_prototype() {
     }
     assert_eq!(a.intersect(&ray([1.5, 1.5, 5.0], [0.0, 0.0, -1.0])), None);
 }
+
+/// The low-quality build goes to the measured wins only (see
+/// `low_quality_build_pays`): the two Cornell boxes, not the sphere scenes
+/// or large meshes.
+#[test]
+fn low_quality_build_only_for_small_triangle_scenes() {
+    assert!(low_quality_build_pays(38, 0), "bench Cornell box");
+    assert!(low_quality_build_pays(14, 2), "2018 path-tracing box");
+    assert!(!low_quality_build_pays(10, 3), "glossy_area_sphere");
+    assert!(!low_quality_build_pays(2, 5), "hw1/spheres");
+    assert!(!low_quality_build_pays(4968, 0), "bunny");
+    assert!(!low_quality_build_pays(300, 0), "past the size limit");
+}
