@@ -86,8 +86,8 @@ impl MeshLight {
 
     /// The triangles `tri` of the lanes `these` into `corners` and `normals`
     /// (the other lanes are left as they are): [`triangle`](Self::triangle)
-    /// lane-wise, written as selects so it compiles to gathers. An index past
-    /// the last triangle reads the last one (picks never are).
+    /// lane-wise, as selects rather than per-lane branches and stores. An
+    /// index past the last triangle reads the last one (picks never are).
     #[inline(always)]
     pub fn triangle_lanes(
         &self,

@@ -465,12 +465,13 @@ mod tests {
             }
             let (idx, pmf) = t.sample_lanes(u);
             let (ridx, r) = t.sample_remapped_lanes(u);
+            let (scalar_idx, _) = t.sample_lanes_scalar(u);
             for l in 0..LANES {
                 let (j, p) = t.sample(u.0[l]);
                 assert_eq!((idx[l] as usize, pmf.0[l].to_bits()), (j, p.to_bits()));
                 let (j, _, q) = t.sample_remapped(u.0[l]);
                 assert_eq!((ridx[l] as usize, r.0[l].to_bits()), (j, q.to_bits()));
-                assert_eq!(t.sample_lanes_scalar(u).0[l] as usize, t.sample(u.0[l]).0);
+                assert_eq!(scalar_idx[l] as usize, t.sample(u.0[l]).0);
             }
         }
     }

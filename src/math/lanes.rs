@@ -65,11 +65,7 @@ fn zip(a: F32s, b: F32s, f: impl Fn(f32, f32) -> f32) -> F32s {
 
 #[inline(always)]
 fn compare(a: F32s, b: F32s, f: impl Fn(f32, f32) -> bool) -> Mask {
-    let mut r = [0; LANES];
-    for i in 0..LANES {
-        r[i] = lane_bits(f(a.0[i], b.0[i]));
-    }
-    Mask(r)
+    Mask::from_fn(|i| f(a.0[i], b.0[i]))
 }
 
 macro_rules! lane_op {
@@ -168,11 +164,7 @@ impl F32s {
     /// Lanes that are finite (neither NaN nor infinite).
     #[inline(always)]
     pub fn is_finite(self) -> Mask {
-        let mut r = [0; LANES];
-        for i in 0..LANES {
-            r[i] = lane_bits(self.0[i].is_finite());
-        }
-        Mask(r)
+        Mask::from_fn(|i| self.0[i].is_finite())
     }
 
     /// Sine and cosine of every lane, for arguments in [−2π, 2π] (larger

@@ -23,8 +23,9 @@ use crate::math::Rng;
 use crate::math::lanes::LANES;
 use kernel::{KernelParams, VertexLanes};
 
-/// The kernel's lanes, kept for a whole wave: refilling only the active lanes
-/// (the others are masked off) saves clearing kilobytes per step.
+/// The kernel's lanes, kept for a whole traced batch of waves: refilling only
+/// the active lanes (the others are masked off) saves clearing kilobytes per
+/// step.
 pub(super) struct Scratch(VertexLanes);
 
 impl Scratch {
