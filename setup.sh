@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Quick start, step 1: install what Ember needs on Debian 12 or 13 (Embree, libclang for
-# bindgen, pkg-config), build Ember and render the default scene into out/.
+# bindgen, pkg-config), build Ember (the portable build, and on a CPU with AVX2/FMA the
+# x86-64-v3 variant it hands renders to: tools/build-x86-64-v3.sh) and render the default
+# scene into out/.
 set -euo pipefail
 cd "$(dirname "$0")"
 if ! command -v cargo >/dev/null 2>&1; then
@@ -18,4 +20,6 @@ if [ "$(id -u)" -ne 0 ]; then SUDO=sudo; fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update
 $SUDO apt-get install -y libembree-dev libclang-dev pkg-config
-cargo run --release -- render scenes/cornell_box.xml --out out
+cargo build --release
+tools/build-x86-64-v3.sh
+target/release/ember render scenes/cornell_box.xml --out out

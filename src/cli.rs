@@ -257,6 +257,7 @@ impl OutputArgs {
 
 /// Runs the CLI with the process arguments; returns the exit code.
 pub fn main() -> i32 {
+    run_fastest_build();
     let cli = Cli::parse();
     let code = match run(cli) {
         Ok(code) => code,
@@ -269,6 +270,48 @@ pub fn main() -> i32 {
     // last net before the process exits without running destructors.
     output::remove_temporaries();
     code
+}
+
+/// Runs the x86-64-v3 build beside this binary in this process's place when
+/// [`isa::choose`] says so (see [`crate::isa`]); returns only when this build
+/// renders: by choice, or because the variant could not be started (a warning
+/// says why).
+fn run_fastest_build() {
+    use crate::isa::{self, Choice, Situation};
+    let Ok(exe) = std::env::current_exe() else {
+        return;
+    };
+    let variant = exe.with_file_name(isa::V3_FILE_NAME);
+    let modified = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let situation = Situation {
+        this_is_v3: isa::compiled_for_v3(),
+        cpu_has_v3: isa::cpu_has_v3(),
+        pinned: std::env::var_os(isa::PIN_VARIABLE).is_some_and(|v| v == "x86-64"),
+        variant_present: variant.is_file(),
+        variant_current: matches!(
+            (modified(&variant), modified(&exe)),
+            (Some(v), Some(this)) if v >= this
+        ),
+    };
+    if isa::choose(situation) != Choice::RunVariant {
+        return;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::process::CommandExt;
+        let mut args = std::env::args_os();
+        let mut command = std::process::Command::new(&variant);
+        if let Some(arg0) = args.next() {
+            command.arg0(arg0);
+        }
+        // `exec` returns only on failure.
+        let err = command.args(args).exec();
+        tell!(
+            "warning: could not run {}: {err}; continuing with the {} build",
+            variant.display(),
+            isa::build_name()
+        );
+    }
 }
 
 fn run(cli: Cli) -> anyhow::Result<i32> {

@@ -5,7 +5,7 @@
 //!
 //! | layer | modules |
 //! |---|---|
-//! | 0 | `math` |
+//! | 0 | `math`, `isa` (the build's instruction set level, which build a process runs) |
 //! | 1 | `geometry` (rays, shapes, instances, the backends' `Hit`, interactions), `film`, `compare` |
 //! | 2 | `accel`, `texture`, `bsdf` |
 //! | 3 | `material`, `light`, `camera` (camera descriptions, how each is rendered), `memory` (estimates the commands check before allocating) |
@@ -49,6 +49,7 @@ pub mod diagnostics;
 pub mod film;
 pub mod geometry;
 pub mod integrator;
+pub mod isa;
 pub mod job;
 pub mod light;
 pub mod material;
