@@ -114,6 +114,18 @@ fn render_writes_exr_and_png_and_reports() {
     ] {
         assert!(line.contains(key), "{key} missing in {line}");
     }
+    // The build that rendered: this one, unless an x86-64-v3 variant sits
+    // beside the binary (a release build after tools/build-x86-64-v3.sh).
+    let isa = line
+        .split(' ')
+        .find_map(|f| f.strip_prefix("isa="))
+        .unwrap_or_else(|| panic!("isa= missing in {line}"));
+    let bin = std::path::Path::new(env!("CARGO_BIN_EXE_ember"));
+    if bin.with_file_name(ember::isa::V3_FILE_NAME).exists() {
+        assert!(["x86-64", "x86-64-v3"].contains(&isa), "{line}");
+    } else {
+        assert_eq!(isa, ember::isa::build_name(), "{line}");
+    }
     for f in ["cornell_box.exr", "cornell_box.png"] {
         let meta = std::fs::metadata(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
         assert!(meta.len() > 100, "{f} is too small");
