@@ -293,6 +293,12 @@ fn run_fastest_build() {
             (Some(v), Some(this)) if v >= this
         ),
     };
+    if situation.variant_present && !situation.variant_current && situation.cpu_has_v3 {
+        tell!(
+            "note: {} is older than this binary and is not used; tools/build-x86-64-v3.sh rebuilds it",
+            variant.display()
+        );
+    }
     if isa::choose(situation) != Choice::RunVariant {
         return;
     }
