@@ -7,10 +7,11 @@
 //! be: a function's target features stop at every call it does not inline,
 //! and the scalar steps are a deep tree of calls. Compiled whole for
 //! x86-64-v3 (AVX2, FMA, BMI1/2, F16C, LZCNT, MOVBE) the scalar steps run
-//! faster: on the development machine, 2 threads, the classic tracer's
-//! `cornellbox_jaroslav_glossy_area_sphere` took 0.83–0.87× the baseline
-//! build's time and the 2018 path-tracing box 0.85–0.87×; the bench box,
-//! whose time is Embree's and the kernel's, is unchanged.
+//! faster: on the development machine, in interleaved pairs, the classic
+//! tracer's `cornellbox_jaroslav_glossy_area_sphere` took 0.77–0.87× the
+//! baseline build's time (2 threads) and the 2018 path-tracing box 0.85–0.87×
+//! (1 thread); the bench box, whose time is Embree's and the kernel's, is
+//! unchanged (0.96–1.02×).
 //!
 //! So the choice is made per process. `tools/build-x86-64-v3.sh` (which
 //! `setup.sh` runs) builds that variant and puts it beside the baseline binary
