@@ -82,7 +82,15 @@ fn variant_ran(o: &Output) -> Option<String> {
     }
 }
 
+// One test: its cases write executables and run them, and a process spawned
+// by a concurrent test while a file is open for writing would hold it open
+// (Linux then refuses to run it: "text file busy").
 #[test]
+fn the_variant_takes_over_exactly_when_it_should() {
+    a_current_executable_variant_takes_over_on_a_v3_cpu_with_the_same_arguments();
+    an_older_or_unrunnable_variant_never_takes_over();
+}
+
 fn a_current_executable_variant_takes_over_on_a_v3_cpu_with_the_same_arguments() {
     let s = Setup::new("current", true, true, true);
     let ran = variant_ran(&s.run(false));
@@ -97,7 +105,6 @@ fn a_current_executable_variant_takes_over_on_a_v3_cpu_with_the_same_arguments()
     assert!(variant_ran(&s.run(true)).is_none());
 }
 
-#[test]
 fn an_older_or_unrunnable_variant_never_takes_over() {
     let older = Setup::new("older", true, true, false);
     let o = older.run(false);
