@@ -277,7 +277,7 @@ pub fn main() -> i32 {
 /// renders: by choice, or because the variant could not be started (a warning
 /// says why).
 fn run_fastest_build() {
-    use crate::isa::{self, Choice, Situation};
+    use crate::isa::{self, Choice, Keep, Situation};
     let Ok(exe) = std::env::current_exe() else {
         return;
     };
@@ -293,14 +293,16 @@ fn run_fastest_build() {
             (Some(v), Some(this)) if v >= this
         ),
     };
-    if situation.variant_present && !situation.variant_current && situation.cpu_has_v3 {
-        tell!(
-            "note: {} is older than this binary and is not used; tools/build-x86-64-v3.sh rebuilds it",
-            variant.display()
-        );
-    }
-    if isa::choose(situation) != Choice::RunVariant {
-        return;
+    match isa::choose(situation) {
+        Choice::RunVariant => {}
+        Choice::This(Keep::VariantOlder) => {
+            tell!(
+                "note: {} is older than this binary and is not used; tools/build-x86-64-v3.sh rebuilds it",
+                variant.display()
+            );
+            return;
+        }
+        Choice::This(_) => return,
     }
     #[cfg(unix)]
     {

@@ -83,10 +83,26 @@ pub fn cpu_has_v3() -> bool {
 /// Which build a starting process runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Choice {
-    /// This binary (the reason, for diagnostics).
-    This(&'static str),
+    /// This binary, for the reason given.
+    This(Keep),
     /// The x86-64-v3 build beside it.
     RunVariant,
+}
+
+/// Why a process keeps the build it started as.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Keep {
+    /// It is the x86-64-v3 build already.
+    IsVariant,
+    /// The CPU lacks an x86-64-v3 feature.
+    CpuLacksV3,
+    /// No x86-64-v3 build sits beside it.
+    NoVariant,
+    /// The x86-64-v3 build beside it is older than it (worth a note: a
+    /// rebuild of the variant would be used).
+    VariantOlder,
+    /// `EMBER_ISA` pins the baseline.
+    Pinned,
 }
 
 /// What the choice depends on, gathered at start (see [`Choice`]).
@@ -105,21 +121,24 @@ pub struct Situation {
     pub variant_current: bool,
 }
 
-/// The build to run in `s`.
+/// The build to run in `s`. Where several reasons keep this build, the first
+/// in [`Keep`]'s order is given (so a stale variant is reported even when
+/// `EMBER_ISA` pins the baseline).
 pub fn choose(s: Situation) -> Choice {
-    if s.this_is_v3 {
-        Choice::This("this is the x86-64-v3 build")
-    } else if s.pinned {
-        Choice::This("EMBER_ISA pins the baseline")
+    let keep = if s.this_is_v3 {
+        Keep::IsVariant
     } else if !s.cpu_has_v3 {
-        Choice::This("the CPU lacks x86-64-v3 features")
+        Keep::CpuLacksV3
     } else if !s.variant_present {
-        Choice::This("no x86-64-v3 build beside this binary")
+        Keep::NoVariant
     } else if !s.variant_current {
-        Choice::This("the x86-64-v3 build beside this binary is older than it")
+        Keep::VariantOlder
+    } else if s.pinned {
+        Keep::Pinned
     } else {
-        Choice::RunVariant
-    }
+        return Choice::RunVariant;
+    };
+    Choice::This(keep)
 }
 
 #[cfg(test)]
@@ -144,11 +163,25 @@ mod tests {
             f(&mut s);
             choose(s)
         };
-        assert!(matches!(no(|s| s.this_is_v3 = true), Choice::This(_)));
-        assert!(matches!(no(|s| s.cpu_has_v3 = false), Choice::This(_)));
-        assert!(matches!(no(|s| s.pinned = true), Choice::This(_)));
-        assert!(matches!(no(|s| s.variant_present = false), Choice::This(_)));
-        assert!(matches!(no(|s| s.variant_current = false), Choice::This(_)));
+        assert_eq!(no(|s| s.this_is_v3 = true), Choice::This(Keep::IsVariant));
+        assert_eq!(no(|s| s.cpu_has_v3 = false), Choice::This(Keep::CpuLacksV3));
+        assert_eq!(no(|s| s.pinned = true), Choice::This(Keep::Pinned));
+        assert_eq!(
+            no(|s| s.variant_present = false),
+            Choice::This(Keep::NoVariant)
+        );
+        assert_eq!(
+            no(|s| s.variant_current = false),
+            Choice::This(Keep::VariantOlder)
+        );
+        // A stale variant is reported even when pinned.
+        assert_eq!(
+            no(|s| {
+                s.variant_current = false;
+                s.pinned = true;
+            }),
+            Choice::This(Keep::VariantOlder)
+        );
     }
 
     #[test]

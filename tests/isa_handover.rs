@@ -94,7 +94,7 @@ fn the_variant_takes_over_exactly_when_it_should() {
 fn a_current_executable_variant_takes_over_on_a_v3_cpu_with_the_same_arguments() {
     let s = Setup::new("current", true, true, true);
     let ran = variant_ran(&s.run(false));
-    if ember::isa::cpu_has_v3() && !ember::isa::compiled_for_v3() {
+    if hands_over_here() {
         let out = ran.expect("the variant should have run");
         assert!(out.contains("with: check --help"), "{out}");
     } else {
@@ -107,19 +107,24 @@ fn a_current_executable_variant_takes_over_on_a_v3_cpu_with_the_same_arguments()
 
 fn an_older_or_unrunnable_variant_never_takes_over() {
     let older = Setup::new("older", true, true, false);
-    let o = older.run(false);
-    assert!(variant_ran(&o).is_none());
-    if ember::isa::cpu_has_v3() && !ember::isa::compiled_for_v3() {
-        let (_, err) = text(&o);
-        assert!(err.contains("is older than this binary"), "{err}");
-    }
+    runs_itself_saying(&older.run(false), "is older than this binary");
     let unrunnable = Setup::new("unrunnable", true, false, true);
-    let o = unrunnable.run(false);
-    assert!(variant_ran(&o).is_none());
-    if ember::isa::cpu_has_v3() && !ember::isa::compiled_for_v3() {
-        let (_, err) = text(&o);
-        assert!(err.contains("could not run"), "{err}");
-    }
+    runs_itself_saying(&unrunnable.run(false), "could not run");
     let none = Setup::new("none", false, false, false);
     assert!(variant_ran(&none.run(false)).is_none());
+}
+
+/// This test binary, on this CPU, is one whose copy would hand over.
+fn hands_over_here() -> bool {
+    ember::isa::cpu_has_v3() && !ember::isa::compiled_for_v3()
+}
+
+/// The copy ran itself and, where it would otherwise have handed over, said
+/// `why` on stderr.
+fn runs_itself_saying(o: &Output, why: &str) {
+    assert!(variant_ran(o).is_none());
+    if hands_over_here() {
+        let (_, err) = text(o);
+        assert!(err.contains(why), "{err}");
+    }
 }
