@@ -101,7 +101,8 @@ pub struct RenderedImage {
 impl RenderedImage {
     /// `rendered NAME WxH spp=N seconds=S msamples_per_s=X rays=R mrays_per_s=Y backend=B passes=P`
     /// (then ` partial` when interrupted, ` nonfinite_samples=K` when some were
-    /// dropped, ` simd_vertices=V` when the path tracer's SIMD kernel shaded V vertices,
+    /// dropped, ` simd_vertices=V scalar_vertices=S` when the path tracer's SIMD
+    /// kernel shaded V vertices and its scalar steps S,
     /// then ` isa=I`, the instruction set level of the build, see [`crate::isa`]):
     /// wall-clock render seconds (no parsing, building or writing), samples
     /// (pixels × spp) and traced rays (camera, bounce and shadow rays) per second.
@@ -135,6 +136,7 @@ impl RenderedImage {
         }
         if self.stats.simd_vertices > 0 {
             line += &format!(" simd_vertices={}", self.stats.simd_vertices);
+            line += &format!(" scalar_vertices={}", self.stats.scalar_vertices);
         }
         line += &format!(" isa={}", crate::isa::build_name());
         line

@@ -4,7 +4,7 @@
 //! a scene that holds every material kind, every BRDF and every light kind,
 //! under every path-tracing variant.
 //!
-//! The SIMD kernel that shades hits on flat diffuse meshes differs from the
+//! The SIMD kernel that shades hits on still meshes and spheres differs from the
 //! reference by rounding (polynomial sine and cosine, exact `1/√x`), which
 //! can flip a roulette or light-pick decision now and then: there, almost
 //! every sample must agree to within float noise and the mean must agree.
@@ -454,6 +454,103 @@ fn simd_engine_matches_the_reference_among_every_light_and_material() {
     assert!(
         share > 0.05,
         "the kernel shaded too little: {share:.2} vertices per ray"
+    );
+}
+
+/// [`diffuse_box`] holding specular objects only the kernel's specular lanes
+/// shade: a coated glass ball (the 2018 scenes': index 2, a normalized
+/// Blinn-Phong coat), a clear absorbing one seen from outside and inside, a
+/// pure mirror ball, and a glass tetrahedron (triangle lanes).
+fn specular_box() -> Scene {
+    let mut s = diffuse_box();
+    // The diffuse box's mirror ball has a diffuse part; keep it (a mixed lobe).
+    let glass = |ks: f32, absorption: Vec3| Material {
+        kind: MaterialKind::Dielectric,
+        refraction_index: 2.0,
+        specular: Vec3::splat(ks),
+        absorption_coefficient: absorption,
+        brdf: brdf(BrdfKind::ModifiedBlinnPhong, 50.0, true),
+        ..plain(0.0, 0.0, None)
+    };
+    let ball = |x: f32, y: f32, z: f32, r: f32| {
+        Shape::Sphere(Sphere {
+            center: Vec3::new(x, y, z),
+            radius: r,
+        })
+    };
+    let id = Affine3A::IDENTITY;
+    add(
+        &mut s,
+        ball(-0.45, 0.2, 0.3, 0.3),
+        id,
+        glass(0.3, Vec3::ZERO),
+        None,
+    );
+    let clear = glass(0.0, Vec3::new(0.8, 0.3, 0.1));
+    add(&mut s, ball(0.0, 0.55, 0.25, 0.25), id, clear, None);
+    let mirror = Material {
+        kind: MaterialKind::Mirror,
+        mirror: Vec3::new(0.9, 0.8, 0.7),
+        ..plain(0.0, 0.0, None)
+    };
+    add(&mut s, ball(-0.5, 0.5, 1.4, 0.3), id, mirror, None);
+    let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z);
+    let tetra = Shape::Mesh(ember::geometry::TriangleMesh {
+        positions: vec![
+            v(0.3, -0.3, 0.0),
+            v(0.8, -0.2, 0.0),
+            v(0.5, 0.2, 0.0),
+            v(0.5, -0.1, 0.6),
+        ],
+        indices: vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [2, 0, 3]],
+        ..Default::default()
+    });
+    add(&mut s, tetra, id, glass(0.2, Vec3::ZERO), None);
+    s
+}
+
+/// Mirror and dielectric hits (spheres and a glass mesh; coated, absorbing
+/// and clear) are shaded by the kernel, not the scalar steps, and still
+/// match the reference sample by sample under every variant.
+#[test]
+fn simd_engine_shades_mirrors_and_glass_and_matches_the_reference() {
+    let scene = specular_box();
+    let rays = box_rays(2000);
+    let share = simd_matches_reference(&scene, &rays);
+    assert!(share > 0.3, "the kernel shaded too little: {share:.2}");
+    // Every vertex is the kernel's apart from the camera rays meeting the
+    // outside of the box (back faces, handed to the scalar steps).
+    let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
+    let lights = scene_lights(&scene);
+    let ctx = RenderContext::new(&scene, accel.as_ref(), &lights);
+    let t = PathTracer::new(
+        PathTracingParams {
+            importance_sampling: true,
+            next_event_estimation: true,
+            russian_roulette: false,
+        },
+        6,
+        &PathOverrides::default(),
+    );
+    let inside: Vec<Ray> = rays
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| k % 7 != 0)
+        .map(|(_, r)| *r)
+        .collect();
+    let mut rngs: Vec<Rng> = (0..inside.len()).map(|i| Rng::new(9, i as u64)).collect();
+    let mut out = vec![Vec3::ZERO; inside.len()];
+    let mut stats = RenderStats::default();
+    t.li_batch(&ctx, &inside, &mut rngs, &mut stats, &mut out);
+    assert!(
+        stats.simd_vertices > 2 * inside.len() as u64,
+        "{} kernel vertices for {} paths",
+        stats.simd_vertices,
+        inside.len()
+    );
+    assert_eq!(
+        stats.scalar_vertices, 0,
+        "vertices left to the scalar steps"
     );
 }
 

@@ -191,6 +191,18 @@ fn pick_weight(c: Vec3) -> f32 {
     if w.is_finite() { w.max(0.0) } else { 0.0 }
 }
 
+/// Selection weight of a smooth part `smooth` against specular branches: its
+/// albedo estimate, at least 1e-4 when it is non-zero at all (`has_smooth`),
+/// else 0.
+pub fn smooth_pick_weight(smooth: &SmoothBrdf, has_smooth: bool) -> f32 {
+    if has_smooth {
+        let (d, g) = smooth.lobe_weights();
+        (d + g).max(1e-4)
+    } else {
+        0.0
+    }
+}
+
 impl Bsdf {
     /// The smooth part as a local-frame model.
     pub fn smooth(&self) -> SmoothBrdf {
@@ -265,12 +277,7 @@ impl Bsdf {
     /// Selection weight of the smooth part against the specular branches: its
     /// albedo estimate, at least 1e-4 when it is non-zero at all.
     fn smooth_pick_weight(&self) -> f32 {
-        if self.has_smooth() {
-            let (d, g) = self.smooth().lobe_weights();
-            (d + g).max(1e-4)
-        } else {
-            0.0
-        }
+        smooth_pick_weight(&self.smooth(), self.has_smooth())
     }
 
     /// The normal specular lobes reflect about: the shading normal, or the

@@ -14,6 +14,9 @@ pub struct RenderStats {
     pub camera_back_faces: u64,
     /// Path vertices the SIMD kernel shaded (the rest took the scalar steps).
     pub simd_vertices: u64,
+    /// Path vertices the batched engine shaded by the scalar steps (hits on
+    /// objects the kernel does not admit, and lanes it handed back).
+    pub scalar_vertices: u64,
 }
 
 impl std::ops::AddAssign for RenderStats {
@@ -23,6 +26,7 @@ impl std::ops::AddAssign for RenderStats {
         self.nonfinite_samples += other.nonfinite_samples;
         self.camera_back_faces += other.camera_back_faces;
         self.simd_vertices += other.simd_vertices;
+        self.scalar_vertices += other.scalar_vertices;
     }
 }
 

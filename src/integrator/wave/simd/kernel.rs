@@ -13,7 +13,7 @@
 //! Light sampling picks and samples one light per lane with the scalar
 //! `LightSet::sample_one` (any kind of light), between the vector stages.
 
-use super::tables::{FastObject, FastScene};
+use super::tables::{FastObject, FastScene, FastSpecular};
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::integrator::path::{PathTracer, Roulette};
@@ -39,6 +39,12 @@ pub struct VertexLanes {
     pub p0: V3s,
     pub p1: V3s,
     pub p2: V3s,
+    /// The hit's ray parameter (`Hit::t`).
+    pub t: F32s,
+    /// Lanes that hit a sphere (of `center`, `radius`) rather than a triangle.
+    pub sphere: Mask,
+    pub center: V3s,
+    pub radius: F32s,
     // ---- the object's material and emission
     /// Scene object of the hit (glossy lanes look their model up by it).
     pub object: [u32; LANES],
@@ -56,6 +62,17 @@ pub struct VertexLanes {
     pub two_sided: Mask,
     pub inv_area: F32s,
     pub light_pmf: F32s,
+    /// Lanes whose material is a perfect mirror (of `mirror_reflectance`) or
+    /// a perfect dielectric (of index `eta`, absorbing inside where `absorbs`,
+    /// with Beer's coefficient `absorption`); the rest have no specular lobe.
+    pub mirror: Mask,
+    pub mirror_reflectance: V3s,
+    pub dielectric: Mask,
+    pub eta: F32s,
+    pub absorbs: Mask,
+    pub absorption: V3s,
+    /// The smooth part's weight against the specular branches.
+    pub smooth_weight: F32s,
     // ---- the path
     pub beta: V3s,
     pub potential: V3s,
@@ -95,6 +112,10 @@ impl VertexLanes {
             p0: z,
             p1: z,
             p2: z,
+            t: zf,
+            sphere: no,
+            center: z,
+            radius: zf,
             object: [0; LANES],
             glossy: no,
             cosine: no,
@@ -107,6 +128,13 @@ impl VertexLanes {
             two_sided: no,
             inv_area: zf,
             light_pmf: zf,
+            mirror: no,
+            mirror_reflectance: z,
+            dielectric: no,
+            eta: zf,
+            absorbs: no,
+            absorption: z,
+            smooth_weight: zf,
             beta: z,
             potential: z,
             l: z,
@@ -144,6 +172,25 @@ impl VertexLanes {
         self.reflectance.set_lane(i, o.reflectance);
         self.has_smooth.set(i, o.has_smooth);
         self.emits.set(i, o.emitter.is_some());
+        self.smooth_weight.0[i] = o.smooth_weight;
+        let (mirror, dielectric) = match o.specular {
+            FastSpecular::None => (false, false),
+            FastSpecular::Mirror { reflectance } => {
+                self.mirror_reflectance.set_lane(i, reflectance);
+                (true, false)
+            }
+            FastSpecular::Dielectric { eta, absorption } => {
+                self.eta.0[i] = eta;
+                self.absorption.set_lane(i, absorption);
+                self.absorbs.set(i, absorption != glam::Vec3::ZERO);
+                (false, true)
+            }
+        };
+        self.mirror.set(i, mirror);
+        self.dielectric.set(i, dielectric);
+        if !dielectric {
+            self.absorbs.set(i, false);
+        }
         if let Some(e) = &o.emitter {
             self.radiance.set_lane(i, e.radiance);
             self.two_sided.set(i, e.two_sided);
@@ -171,9 +218,13 @@ struct SurfaceLanes {
     /// The shading frame's tangents (`Frame::from_normal(n)`).
     fs: V3s,
     ft: V3s,
-    /// The direction towards the ray's origin, `wo`, in that frame (`lo.z = wo·n`).
+    /// The unit direction towards the ray's origin.
+    wo: V3s,
+    /// `wo` in that frame (`lo.z = wo·n`).
     lo: V3s,
     front_face: Mask,
+    /// Lanes with a smooth part here (a dielectric's coat is outside only).
+    smooth: Mask,
 }
 
 /// One vertex of every active lane (module docs).
@@ -181,17 +232,37 @@ struct SurfaceLanes {
 pub fn shade(v: &mut VertexLanes, params: &KernelParams<'_>) {
     let tracer = params.tracer;
     let s = surface(v);
-    // reach_surface: a camera ray meeting a back face goes to the scalar steps
-    // (culling or the back-face count); nothing else applies to these objects.
+    // reach_surface: a camera ray meeting the back of a triangle goes to the
+    // scalar steps (culling or the back-face count); a ray that travelled
+    // inside an absorbing dielectric is attenuated.
     let first = Mask::from_fn(|i| v.depth[i] == 0);
-    v.bail = v.active & first & !s.front_face;
+    v.bail = v.active & first & !s.front_face & !v.sphere;
     let live = v.active & !v.bail;
+    absorb(v, &s, live);
     let emitted = on_emitter_hit(v, &s, tracer.nee);
+    let branches = specular_branches(v, &s, live);
     let bounce = Mask::from_fn(|i| tracer.may_bounce(v.depth[i]));
-    sample_ld(v, &s, live & bounce, live & !bounce, params);
+    sample_ld(v, &s, &branches, live & bounce, live & !bounce, params);
     let (continues, scale) = roulette(v, live, bounce, emitted, tracer);
     v.shadow_c = v.shadow_c.scale(scale);
-    continue_path(v, &s, continues, params);
+    continue_path(v, &s, &branches, continues, params);
+}
+
+/// Beer's law (`Surface::beer_transmittance`) for the lanes of `live` whose
+/// ray reached the inside of an absorbing dielectric: `β *= e^(−c·d)`, `d`
+/// the distance travelled. Per lane: `exp` has no lane-wise form here, and
+/// few lanes take it.
+#[inline(always)]
+fn absorb(v: &mut VertexLanes, s: &SurfaceLanes, live: Mask) {
+    let inside = live & v.absorbs & !s.front_face;
+    if !inside.any() {
+        return;
+    }
+    for i in inside.lanes() {
+        let distance = v.t.0[i] * v.dir.lane(i).length();
+        let transmittance = (-v.absorption.lane(i) * distance).exp();
+        v.beta.set_lane(i, v.beta.lane(i) * transmittance);
+    }
 }
 
 /// The hit point and its normal (`mesh_local` and `interaction_with` for a
@@ -199,10 +270,19 @@ pub fn shade(v: &mut VertexLanes, params: &KernelParams<'_>) {
 #[inline(always)]
 fn surface(v: &VertexLanes) -> SurfaceLanes {
     let b0 = 1.0 - v.b1 - v.b2;
-    let p = v.p0.scale(b0) + v.p1.scale(v.b1) + v.p2.scale(v.b2);
+    let mut p = v.p0.scale(b0) + v.p1.scale(v.b1) + v.p2.scale(v.b2);
     let raw = (v.p1 - v.p0).cross(v.p2 - v.p0);
     let valid = raw.length_squared().gt(F32s::splat(0.0)) & raw.is_finite();
-    let raw = valid.select3(raw, z_axis());
+    let mut raw = valid.select3(raw, z_axis());
+    let spheres = v.active & v.sphere;
+    if spheres.any() {
+        // `sphere_local`: the hit point projected onto the sphere, whose
+        // outward normal is the direction from the centre.
+        let at = v.origin + v.dir.scale(v.t);
+        let d = normalize_or(at - v.center, y_axis());
+        p = spheres.select3(v.center + d.scale(v.radius), p);
+        raw = spheres.select3(d, raw);
+    }
     let n = normalize_or(raw, z_axis());
     let len2 = v.dir.length_squared();
     let unit = (len2 - 1.0).abs().lt(F32s::splat(1e-6));
@@ -223,8 +303,10 @@ fn surface(v: &VertexLanes) -> SurfaceLanes {
         n,
         fs,
         ft,
+        wo,
         lo,
         front_face,
+        smooth: v.has_smooth & !(v.dielectric & !front_face),
     }
 }
 
@@ -250,11 +332,12 @@ fn on_emitter_hit(v: &mut VertexLanes, s: &SurfaceLanes, nee: bool) -> V3s {
 fn sample_ld(
     v: &mut VertexLanes,
     s: &SurfaceLanes,
+    branches: &BranchLanes,
     bouncing: Mask,
     last: Mask,
     params: &KernelParams<'_>,
 ) {
-    let draws = (bouncing | last) & v.has_smooth & Mask::splat(params.tracer.nee);
+    let draws = (bouncing | last) & s.smooth & Mask::splat(params.tracer.nee);
     v.has_shadow = Mask::splat(false);
     if !draws.any() {
         return;
@@ -285,10 +368,9 @@ fn sample_ld(
     v.shadow_dir = at_point.select3(to_dir, wi);
     v.shadow_t_max = at_point.select(to_t_max, F32s::splat(f32::INFINITY));
     let pl = pmf * pdf;
-    let w = findable.select(
-        power_heuristic(pl, bsdf_pdf(v, s, wi, params.fast)),
-        F32s::splat(1.0),
-    );
+    // `Bsdf::pdf`: the probability of picking the smooth part times its density.
+    let bsdf_pdf = branches.p_smooth_pdf * bsdf_pdf(v, s, wi, params.fast);
+    let w = findable.select(power_heuristic(pl, bsdf_pdf), F32s::splat(1.0));
     v.shadow_c = v.beta.mul_elem(f.mul_elem(li).scale(w / pl));
     v.has_shadow = ok;
 }
@@ -448,26 +530,150 @@ fn roulette(
     (continues, scale)
 }
 
+/// The ideal specular branches of the lanes with a lobe
+/// (`specular::ideal_branches` about the normal, which is the shading normal
+/// here) and their pick against the smooth part (`Bsdf::sample`,
+/// `Bsdf::smooth_probability`). Lanes without a lobe pick the smooth part
+/// with probability 1.
+struct BranchLanes {
+    /// Lanes with a specular lobe.
+    lobe: Mask,
+    /// The reflected direction and its weight; `reflects` where that branch exists.
+    wr: V3s,
+    reflect_weight: V3s,
+    reflects: Mask,
+    /// The refracted direction and its weight; `refracts` where it exists.
+    wt: V3s,
+    refract_weight: V3s,
+    refracts: Mask,
+    /// Pick weights: the smooth part's, each branch's (0 where absent).
+    ws: F32s,
+    w_reflect: F32s,
+    w_refract: F32s,
+    /// `ws + w_reflect + w_refract`, in `Bsdf::sample`'s order.
+    total: F32s,
+    /// The probability `Bsdf::pdf` gives the smooth part (1 without a lobe).
+    p_smooth_pdf: F32s,
+}
+
+#[inline(always)]
+fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLanes {
+    let zero = F32s::splat(0.0);
+    let one = F32s::splat(1.0);
+    let none = V3s::splat(0.0);
+    let lobe = live & (v.mirror | v.dielectric);
+    let mut b = BranchLanes {
+        lobe,
+        wr: none,
+        reflect_weight: none,
+        reflects: Mask::splat(false),
+        wt: none,
+        refract_weight: none,
+        refracts: Mask::splat(false),
+        ws: zero,
+        w_reflect: zero,
+        w_refract: zero,
+        total: zero,
+        p_smooth_pdf: one,
+    };
+    if !lobe.any() {
+        return b;
+    }
+    let (n, wo) = (s.n, s.wo);
+    let cos_o = s.lo.z;
+    let facing = lobe & cos_o.gt(zero);
+    b.wr = normalize_or(n.scale(2.0 * cos_o) - wo, none);
+    // Dielectric: the relative index seen from wo's side, Fresnel's F.
+    let eta = s.front_face.select(v.eta, 1.0 / v.eta);
+    let ci = cos_o.max(zero).min(one);
+    let eta_ok = eta.gt(zero) & eta.is_finite();
+    let sin2_t = (1.0 - ci * ci) / (eta * eta);
+    let tir = sin2_t.ge(one);
+    let cos_t = (1.0 - sin2_t).max(zero).sqrt();
+    let r_par = (eta * ci - cos_t) / (eta * ci + cos_t);
+    let r_perp = (ci - eta * cos_t) / (ci + eta * cos_t);
+    let f = 0.5 * (r_par * r_par + r_perp * r_perp);
+    let f = (eta_ok & !tir & f.is_finite()).select(f.max(zero).min(one), one);
+    let reflect_weight = v
+        .mirror
+        .select3(v.mirror_reflectance, V3s { x: f, y: f, z: f });
+    let rw = reflect_weight;
+    let positive = rw.x.gt(zero) | rw.y.gt(zero) | rw.z.gt(zero);
+    b.reflect_weight = reflect_weight;
+    b.reflects = facing & positive & rw.is_finite() & b.wr.is_finite();
+    // `specular::refract`, where the ray is not totally reflected.
+    let cos_tt = (1.0 - sin2_t).sqrt();
+    let wt_raw = V3s {
+        x: -wo.x / eta,
+        y: -wo.y / eta,
+        z: -wo.z / eta,
+    } + n.scale(ci / eta - cos_tt);
+    let len2 = wt_raw.length_squared();
+    let normalizable = len2.gt(zero) & len2.is_finite();
+    b.wt = wt_raw.scale(1.0 / len2.sqrt());
+    let g = 1.0 - f;
+    b.refract_weight = V3s { x: g, y: g, z: g };
+    b.refracts = facing
+        & v.dielectric
+        & eta_ok
+        & sin2_t.lt(one)
+        & normalizable
+        & g.gt(zero)
+        & b.wt.is_finite();
+    let pick = |c: V3s| {
+        let w = (c.x + c.y + c.z) / 3.0;
+        w.is_finite().select(w.max(zero), zero)
+    };
+    b.ws = s.smooth.select(v.smooth_weight, zero);
+    b.w_reflect = b.reflects.select(pick(b.reflect_weight), zero);
+    b.w_refract = b.refracts.select(pick(b.refract_weight), zero);
+    b.total = b.ws + b.w_reflect + b.w_refract;
+    let sum = b.ws + (b.w_reflect + b.w_refract);
+    let p = sum.gt(zero).select(b.ws / sum, zero);
+    b.p_smooth_pdf = lobe.select(p, one);
+    b
+}
+
 /// Samples the BSDF for the next ray of lanes `continues` and updates the
 /// throughput, the course potential and the MIS state (the scalar
-/// `continue_path`); sets [`VertexLanes::alive`].
+/// `continue_path`): the smooth part, or (lanes with a specular lobe) one of
+/// `branches` picked ∝ weight; sets [`VertexLanes::alive`].
 #[inline(always)]
 fn continue_path(
     v: &mut VertexLanes,
     s: &SurfaceLanes,
+    branches: &BranchLanes,
     continues: Mask,
     params: &KernelParams<'_>,
 ) {
     let zero = F32s::splat(0.0);
-    let _uc = v.rng.next_f32(continues);
+    let uc = v.rng.next_f32(continues);
     let ux = v.rng.next_f32(continues);
     let uy = v.rng.next_f32(continues);
     let cos_o = s.lo.z;
+    // The pick between the smooth part and the branches (`Bsdf::sample`).
+    let b = branches;
+    let lobe = continues & b.lobe;
+    let mut smooth = continues & !lobe;
+    let mut p_smooth = F32s::splat(1.0);
+    let mut delta = Mask::splat(false);
+    let mut take_refract = Mask::splat(false);
+    if lobe.any() {
+        let picked = lobe & b.total.gt(zero);
+        let x = uc.max(zero).min(F32s::splat(1.0)) * b.total;
+        let count_zero = !b.reflects & !b.refracts;
+        let picks_smooth = x.lt(b.ws) | count_zero;
+        smooth = smooth | (picked & picks_smooth);
+        p_smooth = lobe.select(b.ws / b.total, p_smooth);
+        delta = picked & !picks_smooth;
+        let x = x - b.ws;
+        take_refract = !b.reflects | (b.refracts & !x.lt(b.w_reflect));
+    }
     // Each warp only where some lane takes it (the others' `local` is unused:
     // BRDF lanes are sampled below, and lanes that stop are masked off).
     let none = V3s::splat(0.0);
-    let takes_cosine = continues & v.cosine;
-    let takes_uniform = continues & !v.cosine & !v.brdf;
+    let takes_cosine = smooth & v.cosine;
+    let takes_uniform = smooth & !v.cosine & !v.brdf;
     let cosine = if takes_cosine.any() {
         cosine_hemisphere(ux, uy)
     } else {
@@ -480,52 +686,76 @@ fn continue_path(
     };
     let mut local = v.cosine.select3(cosine, uniform);
     let mut sampled = Mask::splat(true);
-    let scalar = continues & v.brdf & v.has_smooth & cos_o.gt(zero);
+    let scalar = smooth & v.brdf & s.smooth & cos_o.gt(zero) & p_smooth.gt(zero);
     if scalar.any() {
         let lo = s.lo;
-        for i in 0..LANES {
-            if scalar.get(i) {
-                let u = glam::Vec2::new(ux.0[i], uy.0[i]);
-                match model(params.fast, v.object[i]).sample_mixture(lo.lane(i), u) {
-                    Some(li) => local.set_lane(i, li),
-                    None => sampled.set(i, false),
-                }
+        for i in scalar.lanes() {
+            let u = glam::Vec2::new(ux.0[i], uy.0[i]);
+            match model(params.fast, v.object[i]).sample_mixture(lo.lane(i), u) {
+                Some(li) => local.set_lane(i, li),
+                None => sampled.set(i, false),
             }
         }
     }
-    let wi = s.fs.scale(local.x) + s.ft.scale(local.y) + s.n.scale(local.z);
-    let pdf = strategy_pdf(v, s, local, params.fast);
+    let mut wi = s.fs.scale(local.x) + s.ft.scale(local.y) + s.n.scale(local.z);
+    let pdf = p_smooth * strategy_pdf(v, s, local, params.fast);
     let value = smooth_eval_cos(v, s, local, params.fast);
-    let weight = V3s {
+    let mut weight = V3s {
         x: value.x / pdf,
         y: value.y / pdf,
         z: value.z / pdf,
     };
-    let weight_zero = weight.x.eq(zero) & weight.y.eq(zero) & weight.z.eq(zero);
-    let ok = continues
+    let smooth_ok = smooth
         & sampled
-        & v.has_smooth
+        & s.smooth
         & cos_o.gt(zero)
+        & p_smooth.gt(zero)
         & local.z.gt(zero)
         & wi.dot(s.n).gt(zero)
         & pdf.gt(zero)
-        & pdf.is_finite()
-        & weight.is_finite()
-        & !weight_zero;
+        & pdf.is_finite();
+    let mut pdf = pdf;
+    if delta.any() {
+        // The picked branch: its direction, on its side of the surface, and
+        // its weight over the probability of picking it.
+        let w_pick = take_refract.select(b.w_refract, b.w_reflect);
+        let prob = w_pick / b.total;
+        let dwi = take_refract.select3(b.wt, b.wr);
+        let bw = take_refract.select3(b.refract_weight, b.reflect_weight);
+        let side = dwi.dot(s.n);
+        let on_side = take_refract.select(-side, side).gt(zero);
+        let delta_ok = delta & on_side & cos_o.gt(zero);
+        wi = delta_ok.select3(dwi, wi);
+        weight = delta_ok.select3(
+            V3s {
+                x: bw.x / prob,
+                y: bw.y / prob,
+                z: bw.z / prob,
+            },
+            weight,
+        );
+        pdf = delta_ok.select(prob, pdf);
+        delta = delta_ok;
+    }
+    let weight_zero = weight.x.eq(zero) & weight.y.eq(zero) & weight.z.eq(zero);
+    let carries = weight.is_finite() & !weight_zero;
+    let smooth_ok = smooth_ok & carries;
+    let delta_ok = delta & carries;
+    let ok = smooth_ok | delta_ok;
     v.beta = ok.select3(v.beta.mul_elem(weight), v.beta);
     if params.tracer.rr && params.tracer.roulette == Roulette::Course {
+        // The reflectance bounced off: `(kd + ks)·cos θi`, or a branch's weight.
         let r = v.reflectance.scale(wi.dot(s.n).max(zero));
+        let r = delta_ok.select3(weight, r);
         v.potential = ok.select3(v.potential.mul_elem(r), v.potential);
     }
-    v.has_prev_pdf = ok | v.has_prev_pdf;
-    v.prev_pdf = ok.select(pdf, v.prev_pdf);
+    v.has_prev_pdf = smooth_ok | (v.has_prev_pdf & !delta_ok);
+    v.prev_pdf = smooth_ok.select(pdf, v.prev_pdf);
     v.prev_p = ok.select3(s.p, v.prev_p);
     v.origin = ok.select3(offset_origin(s, wi, params.eps), v.origin);
     v.dir = ok.select3(wi, v.dir);
-    for i in 0..LANES {
-        if ok.get(i) {
-            v.depth[i] += 1;
-        }
+    for i in ok.lanes() {
+        v.depth[i] += 1;
     }
     v.alive = ok;
 }
@@ -540,6 +770,15 @@ fn z_axis() -> V3s {
         x: F32s::splat(0.0),
         y: F32s::splat(0.0),
         z: F32s::splat(1.0),
+    }
+}
+
+#[inline(always)]
+fn y_axis() -> V3s {
+    V3s {
+        x: F32s::splat(0.0),
+        y: F32s::splat(1.0),
+        z: F32s::splat(0.0),
     }
 }
 
@@ -607,7 +846,7 @@ fn power_heuristic(a: F32s, b: F32s) -> F32s {
 #[inline(always)]
 fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> V3s {
     let zero = F32s::splat(0.0);
-    let above = s.lo.z.gt(zero) & wi.dot(s.n).gt(zero) & v.has_smooth;
+    let above = s.lo.z.gt(zero) & wi.dot(s.n).gt(zero) & s.smooth;
     above.select3(
         smooth_eval_cos(v, s, to_local(s, wi), fast),
         V3s::splat(0.0),
@@ -624,7 +863,7 @@ fn smooth_eval_cos(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene)
     let value = v.f.scale(li.z);
     let keep = above & value.is_finite();
     let mut out = keep.select3(value.max(V3s::splat(0.0)), V3s::splat(0.0));
-    let glossy = v.glossy & v.active;
+    let glossy = v.glossy & v.active & s.smooth;
     if glossy.any() {
         let lo = s.lo;
         for i in 0..LANES {

@@ -22,6 +22,7 @@ use crate::integrator::path::{PathState, PathTracer};
 use crate::math::Rng;
 use crate::math::lanes::LANES;
 use kernel::{KernelParams, VertexLanes};
+use tables::FastShape;
 
 /// The kernel's lanes, kept for a whole traced batch of waves: refilling only
 /// the active lanes (the others are masked off) saves clearing kilobytes per
@@ -92,29 +93,44 @@ fn gather(
         let Some(object) = ctx.fast.object(hit.object) else {
             continue;
         };
-        let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(object.shape as usize) else {
-            continue;
-        };
-        // The corners `mesh_local` reads (clamped primitive, missing ones at 0).
-        let Some((_, corners)) = mesh.hit_triangle(hit.prim) else {
-            continue;
-        };
-        let (mut c, mut b1, mut b2) = (corners, hit.u, hit.v);
-        if let Some(xf) = &object.to_world {
-            // World-space corners: the same point and normal as the
-            // reference's object-space ones moved by `xf`, up to rounding.
-            c = c.map(|p| xf.transform_point3(p));
-            if object.mirrored {
-                c.swap(1, 2);
-                (b1, b2) = (b2, b1);
+        match object.shape {
+            FastShape::Mesh {
+                shape,
+                to_world,
+                mirrored,
+            } => {
+                let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(shape as usize) else {
+                    continue;
+                };
+                // The corners `mesh_local` reads (clamped primitive, missing ones at 0).
+                let Some((_, corners)) = mesh.hit_triangle(hit.prim) else {
+                    continue;
+                };
+                let (mut c, mut b1, mut b2) = (corners, hit.u, hit.v);
+                if let Some(xf) = &to_world {
+                    // World-space corners: the same point and normal as the
+                    // reference's object-space ones moved by `xf`, up to rounding.
+                    c = c.map(|p| xf.transform_point3(p));
+                    if mirrored {
+                        c.swap(1, 2);
+                        (b1, b2) = (b2, b1);
+                    }
+                }
+                v.sphere.set(lane, false);
+                v.p0.set_lane(lane, c[0]);
+                v.p1.set_lane(lane, c[1]);
+                v.p2.set_lane(lane, c[2]);
+                v.b1.0[lane] = b1;
+                v.b2.0[lane] = b2;
+            }
+            FastShape::Sphere { center, radius } => {
+                v.sphere.set(lane, true);
+                v.center.set_lane(lane, center);
+                v.radius.0[lane] = radius;
             }
         }
         v.active.set(lane, true);
-        v.p0.set_lane(lane, c[0]);
-        v.p1.set_lane(lane, c[1]);
-        v.p2.set_lane(lane, c[2]);
-        v.b1.0[lane] = b1;
-        v.b2.0[lane] = b2;
+        v.t.0[lane] = hit.t;
         v.set_object(lane, hit.object, object, tracer.strategy(object.ks));
         v.origin.set_lane(lane, path.ray.origin);
         v.dir.set_lane(lane, path.ray.dir);
