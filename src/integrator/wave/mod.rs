@@ -99,7 +99,9 @@ impl Wave {
         let mut hits: [Option<Hit>; WAVE] = [None; WAVE];
         let mut shadow = ShadowQueue::default();
         let simd_on = !ctx.fast.is_empty();
+        let sort_special = ctx.fast.has_special();
         let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
+        let mut special: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut bailed: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut step = 0u32;
         while self.live_count > 0 {
@@ -118,20 +120,34 @@ impl Wave {
             // Hits the SIMD kernel shades go to it, the rest (and the lanes it
             // hands back) to the scalar steps; each path is shaded once.
             candidates.clear();
+            special.clear();
             bailed.clear();
             for (k, &i) in live.iter().enumerate() {
                 if !self.paths[i as usize].alive {
                     continue;
                 }
-                let fast = simd_on && hits[k].is_some_and(|h| ctx.fast.object(h.object).is_some());
-                if fast {
-                    candidates.push((i, k as u8));
+                let fast = if simd_on {
+                    hits[k].and_then(|h| ctx.fast.object(h.object))
+                } else {
+                    None
+                };
+                if let Some(object) = fast {
+                    // Spheres and specular lobes queue after the plain
+                    // meshes, so that few kernel calls hold both kinds and
+                    // pay for both kinds' steps.
+                    if sort_special && object.is_special() {
+                        special.push((i, k as u8));
+                    } else {
+                        candidates.push((i, k as u8));
+                    }
                 } else {
                     let i = i as usize;
                     let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
                     vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
                 }
             }
+            let first_special = candidates.len();
+            candidates.extend_from_slice(&special);
             if !candidates.is_empty() {
                 simd::shade(
                     tracer,
@@ -140,6 +156,7 @@ impl Wave {
                     rngs,
                     &hits,
                     &candidates,
+                    first_special,
                     &mut shadow,
                     &mut bailed,
                     scratch,

@@ -156,13 +156,16 @@ impl VertexLanes {
         }
     }
 
-    /// Lane `i` hits object `object`, `o`, whose smooth part is sampled with `strategy`.
+    /// Lane `i` hits object `object`, `o`, whose smooth part is sampled with
+    /// `strategy`. The fields only the special steps read (spheres, specular
+    /// lobes) are filled when `special` (the call runs [`shade`] with them).
     pub fn set_object(
         &mut self,
         i: usize,
         object: u32,
         o: &FastObject,
         strategy: SamplingStrategy,
+        special: bool,
     ) {
         self.object[i] = object;
         self.glossy.set(i, !o.diffuse_only);
@@ -172,6 +175,15 @@ impl VertexLanes {
         self.reflectance.set_lane(i, o.reflectance);
         self.has_smooth.set(i, o.has_smooth);
         self.emits.set(i, o.emitter.is_some());
+        if let Some(e) = &o.emitter {
+            self.radiance.set_lane(i, e.radiance);
+            self.two_sided.set(i, e.two_sided);
+            self.inv_area.0[i] = e.inv_area;
+            self.light_pmf.0[i] = e.pmf;
+        }
+        if !special {
+            return;
+        }
         self.smooth_weight.0[i] = o.smooth_weight;
         let (mirror, dielectric) = match o.specular {
             FastSpecular::None => (false, false),
@@ -190,12 +202,6 @@ impl VertexLanes {
         self.dielectric.set(i, dielectric);
         if !dielectric {
             self.absorbs.set(i, false);
-        }
-        if let Some(e) = &o.emitter {
-            self.radiance.set_lane(i, e.radiance);
-            self.two_sided.set(i, e.two_sided);
-            self.inv_area.0[i] = e.inv_area;
-            self.light_pmf.0[i] = e.pmf;
         }
     }
 }
@@ -227,25 +233,36 @@ struct SurfaceLanes {
     smooth: Mask,
 }
 
-/// One vertex of every active lane (module docs).
+/// One vertex of every active lane (module docs). `SPECIAL`: some lane hit
+/// a sphere or has a specular lobe (their steps are compiled out of the
+/// calls without such lanes, which the caller makes most calls).
 #[inline(always)]
-pub fn shade(v: &mut VertexLanes, params: &KernelParams<'_>) {
+pub fn shade<const SPECIAL: bool>(v: &mut VertexLanes, params: &KernelParams<'_>) {
     let tracer = params.tracer;
-    let s = surface(v);
+    let s = surface::<SPECIAL>(v);
     // reach_surface: a camera ray meeting the back of a triangle goes to the
     // scalar steps (culling or the back-face count); a ray that travelled
     // inside an absorbing dielectric is attenuated.
     let first = Mask::from_fn(|i| v.depth[i] == 0);
-    v.bail = v.active & first & !s.front_face & !v.sphere;
+    v.bail = v.active & first & !s.front_face;
+    if SPECIAL {
+        v.bail = v.bail & !v.sphere;
+    }
     let live = v.active & !v.bail;
-    absorb(v, &s, live);
+    if SPECIAL {
+        absorb(v, &s, live);
+    }
     let emitted = on_emitter_hit(v, &s, tracer.nee);
-    let branches = specular_branches(v, &s, live);
+    let branches = if SPECIAL {
+        specular_branches(v, &s, live)
+    } else {
+        BranchLanes::none()
+    };
     let bounce = Mask::from_fn(|i| tracer.may_bounce(v.depth[i]));
-    sample_ld(v, &s, &branches, live & bounce, live & !bounce, params);
+    sample_ld::<SPECIAL>(v, &s, &branches, live & bounce, live & !bounce, params);
     let (continues, scale) = roulette(v, live, bounce, emitted, tracer);
     v.shadow_c = v.shadow_c.scale(scale);
-    continue_path(v, &s, &branches, continues, params);
+    continue_path::<SPECIAL>(v, &s, &branches, continues, params);
 }
 
 /// Beer's law (`Surface::beer_transmittance`) for the lanes of `live` whose
@@ -268,14 +285,14 @@ fn absorb(v: &mut VertexLanes, s: &SurfaceLanes, live: Mask) {
 /// The hit point and its normal (`mesh_local` and `interaction_with` for a
 /// flat-shaded triangle whose corners the gather put in world space).
 #[inline(always)]
-fn surface(v: &VertexLanes) -> SurfaceLanes {
+fn surface<const SPECIAL: bool>(v: &VertexLanes) -> SurfaceLanes {
     let b0 = 1.0 - v.b1 - v.b2;
     let mut p = v.p0.scale(b0) + v.p1.scale(v.b1) + v.p2.scale(v.b2);
     let raw = (v.p1 - v.p0).cross(v.p2 - v.p0);
     let valid = raw.length_squared().gt(F32s::splat(0.0)) & raw.is_finite();
     let mut raw = valid.select3(raw, z_axis());
     let spheres = v.active & v.sphere;
-    if spheres.any() {
+    if SPECIAL && spheres.any() {
         // `sphere_local`: the hit point projected onto the sphere, whose
         // outward normal is the direction from the centre.
         let at = v.origin + v.dir.scale(v.t);
@@ -306,7 +323,11 @@ fn surface(v: &VertexLanes) -> SurfaceLanes {
         wo,
         lo,
         front_face,
-        smooth: v.has_smooth & !(v.dielectric & !front_face),
+        smooth: if SPECIAL {
+            v.has_smooth & !(v.dielectric & !front_face)
+        } else {
+            v.has_smooth
+        },
     }
 }
 
@@ -329,7 +350,7 @@ fn on_emitter_hit(v: &mut VertexLanes, s: &SurfaceLanes, nee: bool) -> V3s {
 /// The light sample of lanes `bouncing` (which weigh it against BSDF sampling)
 /// and `last` (full weight: no BSDF sample follows), as the scalar `sample_ld`.
 #[inline(always)]
-fn sample_ld(
+fn sample_ld<const SPECIAL: bool>(
     v: &mut VertexLanes,
     s: &SurfaceLanes,
     branches: &BranchLanes,
@@ -369,7 +390,10 @@ fn sample_ld(
     v.shadow_t_max = at_point.select(to_t_max, F32s::splat(f32::INFINITY));
     let pl = pmf * pdf;
     // `Bsdf::pdf`: the probability of picking the smooth part times its density.
-    let bsdf_pdf = branches.p_smooth_pdf * bsdf_pdf(v, s, wi, params.fast);
+    let mut bsdf_pdf = bsdf_pdf(v, s, wi, params.fast);
+    if SPECIAL {
+        bsdf_pdf = branches.p_smooth_pdf * bsdf_pdf;
+    }
     let w = findable.select(power_heuristic(pl, bsdf_pdf), F32s::splat(1.0));
     v.shadow_c = v.beta.mul_elem(f.mul_elem(li).scale(w / pl));
     v.has_shadow = ok;
@@ -556,6 +580,29 @@ struct BranchLanes {
     p_smooth_pdf: F32s,
 }
 
+impl BranchLanes {
+    /// No lane has a lobe.
+    #[inline(always)]
+    fn none() -> Self {
+        let zero = F32s::splat(0.0);
+        let none = V3s::splat(0.0);
+        BranchLanes {
+            lobe: Mask::splat(false),
+            wr: none,
+            reflect_weight: none,
+            reflects: Mask::splat(false),
+            wt: none,
+            refract_weight: none,
+            refracts: Mask::splat(false),
+            ws: zero,
+            w_reflect: zero,
+            w_refract: zero,
+            total: zero,
+            p_smooth_pdf: F32s::splat(1.0),
+        }
+    }
+}
+
 #[inline(always)]
 fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLanes {
     let zero = F32s::splat(0.0);
@@ -564,17 +611,7 @@ fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLan
     let lobe = live & (v.mirror | v.dielectric);
     let mut b = BranchLanes {
         lobe,
-        wr: none,
-        reflect_weight: none,
-        reflects: Mask::splat(false),
-        wt: none,
-        refract_weight: none,
-        refracts: Mask::splat(false),
-        ws: zero,
-        w_reflect: zero,
-        w_refract: zero,
-        total: zero,
-        p_smooth_pdf: one,
+        ..BranchLanes::none()
     };
     if !lobe.any() {
         return b;
@@ -639,7 +676,7 @@ fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLan
 /// `continue_path`): the smooth part, or (lanes with a specular lobe) one of
 /// `branches` picked ∝ weight; sets [`VertexLanes::alive`].
 #[inline(always)]
-fn continue_path(
+fn continue_path<const SPECIAL: bool>(
     v: &mut VertexLanes,
     s: &SurfaceLanes,
     branches: &BranchLanes,
@@ -658,7 +695,7 @@ fn continue_path(
     let mut p_smooth = F32s::splat(1.0);
     let mut delta = Mask::splat(false);
     let mut take_refract = Mask::splat(false);
-    if lobe.any() {
+    if SPECIAL && lobe.any() {
         let picked = lobe & b.total.gt(zero);
         let x = uc.max(zero).min(F32s::splat(1.0)) * b.total;
         let count_zero = !b.reflects & !b.refracts;
@@ -686,7 +723,10 @@ fn continue_path(
     };
     let mut local = v.cosine.select3(cosine, uniform);
     let mut sampled = Mask::splat(true);
-    let scalar = smooth & v.brdf & s.smooth & cos_o.gt(zero) & p_smooth.gt(zero);
+    let mut scalar = smooth & v.brdf & s.smooth & cos_o.gt(zero);
+    if SPECIAL {
+        scalar = scalar & p_smooth.gt(zero);
+    }
     if scalar.any() {
         let lo = s.lo;
         for i in scalar.lanes() {
@@ -698,24 +738,28 @@ fn continue_path(
         }
     }
     let mut wi = s.fs.scale(local.x) + s.ft.scale(local.y) + s.n.scale(local.z);
-    let pdf = p_smooth * strategy_pdf(v, s, local, params.fast);
+    let mut pdf = strategy_pdf(v, s, local, params.fast);
+    if SPECIAL {
+        pdf = p_smooth * pdf;
+    }
     let value = smooth_eval_cos(v, s, local, params.fast);
     let mut weight = V3s {
         x: value.x / pdf,
         y: value.y / pdf,
         z: value.z / pdf,
     };
-    let smooth_ok = smooth
+    let mut smooth_ok = smooth
         & sampled
         & s.smooth
         & cos_o.gt(zero)
-        & p_smooth.gt(zero)
         & local.z.gt(zero)
         & wi.dot(s.n).gt(zero)
         & pdf.gt(zero)
         & pdf.is_finite();
-    let mut pdf = pdf;
-    if delta.any() {
+    if SPECIAL {
+        smooth_ok = smooth_ok & p_smooth.gt(zero);
+    }
+    if SPECIAL && delta.any() {
         // The picked branch: its direction, on its side of the surface, and
         // its weight over the probability of picking it.
         let w_pick = take_refract.select(b.w_refract, b.w_reflect);
@@ -741,15 +785,27 @@ fn continue_path(
     let carries = weight.is_finite() & !weight_zero;
     let smooth_ok = smooth_ok & carries;
     let delta_ok = delta & carries;
-    let ok = smooth_ok | delta_ok;
+    let ok = if SPECIAL {
+        smooth_ok | delta_ok
+    } else {
+        smooth_ok
+    };
     v.beta = ok.select3(v.beta.mul_elem(weight), v.beta);
     if params.tracer.rr && params.tracer.roulette == Roulette::Course {
         // The reflectance bounced off: `(kd + ks)·cos θi`, or a branch's weight.
         let r = v.reflectance.scale(wi.dot(s.n).max(zero));
-        let r = delta_ok.select3(weight, r);
+        let r = if SPECIAL {
+            delta_ok.select3(weight, r)
+        } else {
+            r
+        };
         v.potential = ok.select3(v.potential.mul_elem(r), v.potential);
     }
-    v.has_prev_pdf = smooth_ok | (v.has_prev_pdf & !delta_ok);
+    v.has_prev_pdf = if SPECIAL {
+        smooth_ok | (v.has_prev_pdf & !delta_ok)
+    } else {
+        smooth_ok | v.has_prev_pdf
+    };
     v.prev_pdf = smooth_ok.select(pdf, v.prev_pdf);
     v.prev_p = ok.select3(s.p, v.prev_p);
     v.origin = ok.select3(offset_origin(s, wi, params.eps), v.origin);

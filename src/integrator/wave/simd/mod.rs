@@ -38,6 +38,9 @@ impl Scratch {
 /// Shades the paths `candidates` (path index, index of its hit in `hits`), all
 /// hitting objects of `ctx.fast`, one vertex each: their light samples go to
 /// `shadow`; the candidates the kernel does not shade are appended to `bailed`.
+/// From index `first_special` on the candidates hit spheres or specular
+/// objects ([`FastObject::is_special`](tables::FastObject::is_special)): only
+/// the kernel calls holding those run the steps they need.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn shade(
     tracer: &PathTracer,
@@ -46,6 +49,7 @@ pub(super) fn shade(
     rngs: &mut [Rng],
     hits: &[Option<Hit>],
     candidates: &[(u8, u8)],
+    first_special: usize,
     shadow: &mut ShadowQueue,
     bailed: &mut Vec<(u8, u8)>,
     scratch: &mut Scratch,
@@ -57,9 +61,10 @@ pub(super) fn shade(
         fast: &ctx.fast,
     };
     let lanes = &mut scratch.0;
-    for chunk in candidates.chunks(LANES) {
-        gather(lanes, tracer, ctx, paths, rngs, hits, chunk);
-        shade_lanes(lanes, &params);
+    for (c, chunk) in candidates.chunks(LANES).enumerate() {
+        let special = c * LANES + chunk.len() > first_special;
+        gather(lanes, tracer, ctx, paths, rngs, hits, chunk, special);
+        shade_lanes(lanes, &params, special);
         scatter(lanes, paths, rngs, chunk, shadow, bailed);
     }
 }
@@ -69,12 +74,18 @@ pub(super) fn shade(
     "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx2+fma",
 ))]
-fn shade_lanes(lanes: &mut VertexLanes, params: &KernelParams<'_>) {
-    kernel::shade(lanes, params);
+fn shade_lanes(lanes: &mut VertexLanes, params: &KernelParams<'_>, special: bool) {
+    if special {
+        kernel::shade::<true>(lanes, params);
+    } else {
+        kernel::shade::<false>(lanes, params);
+    }
 }
 
 /// Fills `v` with the lanes of the paths `chunk` (at most [`LANES`]); the
-/// lanes past the chunk keep stale data but are inactive.
+/// lanes past the chunk keep stale data but are inactive. `special`: the
+/// call runs the sphere and specular steps, so their fields are filled too.
+#[allow(clippy::too_many_arguments)]
 fn gather(
     v: &mut VertexLanes,
     tracer: &PathTracer,
@@ -83,6 +94,7 @@ fn gather(
     rngs: &[Rng],
     hits: &[Option<Hit>],
     chunk: &[(u8, u8)],
+    special: bool,
 ) {
     v.active = crate::math::lanes::Mask::splat(false);
     for (lane, &(i, k)) in chunk.iter().enumerate() {
@@ -93,13 +105,13 @@ fn gather(
         let Some(object) = ctx.fast.object(hit.object) else {
             continue;
         };
-        match object.shape {
+        match &object.shape {
             FastShape::Mesh {
                 shape,
                 to_world,
                 mirrored,
             } => {
-                let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(shape as usize) else {
+                let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(*shape as usize) else {
                     continue;
                 };
                 // The corners `mesh_local` reads (clamped primitive, missing ones at 0).
@@ -107,16 +119,18 @@ fn gather(
                     continue;
                 };
                 let (mut c, mut b1, mut b2) = (corners, hit.u, hit.v);
-                if let Some(xf) = &to_world {
+                if let Some(xf) = to_world {
                     // World-space corners: the same point and normal as the
                     // reference's object-space ones moved by `xf`, up to rounding.
                     c = c.map(|p| xf.transform_point3(p));
-                    if mirrored {
+                    if *mirrored {
                         c.swap(1, 2);
                         (b1, b2) = (b2, b1);
                     }
                 }
-                v.sphere.set(lane, false);
+                if special {
+                    v.sphere.set(lane, false);
+                }
                 v.p0.set_lane(lane, c[0]);
                 v.p1.set_lane(lane, c[1]);
                 v.p2.set_lane(lane, c[2]);
@@ -125,13 +139,21 @@ fn gather(
             }
             FastShape::Sphere { center, radius } => {
                 v.sphere.set(lane, true);
-                v.center.set_lane(lane, center);
-                v.radius.0[lane] = radius;
+                v.center.set_lane(lane, *center);
+                v.radius.0[lane] = *radius;
             }
         }
         v.active.set(lane, true);
-        v.t.0[lane] = hit.t;
-        v.set_object(lane, hit.object, object, tracer.strategy(object.ks));
+        if special {
+            v.t.0[lane] = hit.t;
+        }
+        v.set_object(
+            lane,
+            hit.object,
+            object,
+            tracer.strategy(object.ks),
+            special,
+        );
         v.origin.set_lane(lane, path.ray.origin);
         v.dir.set_lane(lane, path.ray.dir);
         v.time.0[lane] = path.ray.time;
