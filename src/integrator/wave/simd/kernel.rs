@@ -603,6 +603,7 @@ impl BranchLanes {
     }
 }
 
+/// The branches of the lanes of `live` with a lobe, at their `wo`.
 #[inline(always)]
 fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLanes {
     let zero = F32s::splat(0.0);
@@ -626,6 +627,7 @@ fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLan
     let eta_ok = eta.gt(zero) & eta.is_finite();
     let sin2_t = (1.0 - ci * ci) / (eta * eta);
     let tir = sin2_t.ge(one);
+    // The refracted cosine (`fresnel::cos_transmitted`; 0 where `tir`).
     let cos_t = (1.0 - sin2_t).max(zero).sqrt();
     let r_par = (eta * ci - cos_t) / (eta * ci + cos_t);
     let r_perp = (ci - eta * cos_t) / (ci + eta * cos_t);
@@ -639,12 +641,11 @@ fn specular_branches(v: &VertexLanes, s: &SurfaceLanes, live: Mask) -> BranchLan
     b.reflect_weight = reflect_weight;
     b.reflects = facing & positive & rw.is_finite() & b.wr.is_finite();
     // `specular::refract`, where the ray is not totally reflected.
-    let cos_tt = (1.0 - sin2_t).sqrt();
     let wt_raw = V3s {
         x: -wo.x / eta,
         y: -wo.y / eta,
         z: -wo.z / eta,
-    } + n.scale(ci / eta - cos_tt);
+    } + n.scale(ci / eta - cos_t);
     let len2 = wt_raw.length_squared();
     let normalizable = len2.gt(zero) & len2.is_finite();
     b.wt = wt_raw.scale(1.0 / len2.sqrt());
