@@ -99,7 +99,6 @@ impl Wave {
         let mut hits: [Option<Hit>; WAVE] = [None; WAVE];
         let mut shadow = ShadowQueue::default();
         let simd_on = !ctx.fast.is_empty();
-        let sort_special = ctx.fast.has_special();
         let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut special: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut bailed: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
@@ -135,7 +134,7 @@ impl Wave {
                     // Spheres and specular lobes queue after the plain
                     // meshes, so that few kernel calls hold both kinds and
                     // pay for both kinds' steps.
-                    if sort_special && object.is_special() {
+                    if object.is_special() {
                         special.push((i, k as u8));
                     } else {
                         candidates.push((i, k as u8));

@@ -61,8 +61,6 @@ pub struct FastObject {
     pub shape: FastShape,
     /// The specular lobe, chosen against the smooth part by their weights.
     pub specular: FastSpecular,
-    /// A sphere, or a specular lobe ([`is_special`](Self::is_special)).
-    special: bool,
     /// The smooth part's weight in that choice (`Bsdf::smooth_pick_weight`
     /// on the outside; a dielectric's smooth coat is absent inside).
     pub smooth_weight: f32,
@@ -99,7 +97,7 @@ impl FastObject {
     /// of plain meshes skip when no lane of a call needs them.
     #[inline]
     pub fn is_special(&self) -> bool {
-        self.special
+        matches!(self.shape, FastShape::Sphere { .. }) || self.specular != FastSpecular::None
     }
 }
 
@@ -127,11 +125,6 @@ impl FastScene {
     /// True when no object qualifies (the kernel is never worth calling).
     pub fn is_empty(&self) -> bool {
         self.objects.iter().all(Option::is_none)
-    }
-
-    /// True when some object is [special](FastObject::is_special).
-    pub(crate) fn has_special(&self) -> bool {
-        self.objects.iter().flatten().any(FastObject::is_special)
     }
 }
 
@@ -195,7 +188,6 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
         Some(light) => Some(fast_emitter(lights, light)?),
     };
     Some(FastObject {
-        special: matches!(shape, FastShape::Sphere { .. }) || specular != FastSpecular::None,
         shape,
         specular,
         smooth_weight,
