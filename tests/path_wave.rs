@@ -16,6 +16,7 @@ use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
 use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
+use ember::integrator::wave::FastScene;
 use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use ember::light::LightDesc;
 use ember::material::{Material, MaterialKind};
@@ -360,22 +361,29 @@ fn box_rays(n: usize) -> Vec<Ray> {
 fn simd_matches_reference(scene: &Scene, rays: &[Ray]) -> f64 {
     let accel = accel::build(Backend::Bvh, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
-    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
+    // Mesh corners stored per render, and looked up in the meshes (the path
+    // of meshes past the budget).
+    let full = RenderContext::new(scene, accel.as_ref(), &lights);
+    let mut lookup = RenderContext::new(scene, accel.as_ref(), &lights);
+    lookup.fast = FastScene::with_corner_budget(scene, &lights, 0);
     assert!(
-        !ctx.fast.is_empty(),
+        !full.fast.is_empty(),
         "the scene has objects the kernel shades"
     );
     let (mut simd, mut all) = (0u64, 0u64);
-    for (name, t) in variants() {
+    for ((name, t), ctx) in variants()
+        .into_iter()
+        .flat_map(|v| [(v.clone(), &full), (v, &lookup)])
+    {
         let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(9, i as u64)).collect();
         let mut wave = vec![Vec3::ZERO; rays.len()];
         let mut stats = RenderStats::default();
-        t.li_batch(&ctx, rays, &mut rngs, &mut stats, &mut wave);
+        t.li_batch(ctx, rays, &mut rngs, &mut stats, &mut wave);
         let mut close = 0usize;
         let mut ref_stats = RenderStats::default();
         for (i, ray) in rays.iter().enumerate() {
             let mut rng = Rng::new(9, i as u64);
-            let reference = t.li_reference(&ctx, ray, &mut rng, &mut ref_stats);
+            let reference = t.li_reference(ctx, ray, &mut rng, &mut ref_stats);
             let tol = 1e-4 * reference.abs().max_element().max(1e-2);
             close += ((reference - wave[i]).abs().max_element() <= tol) as usize;
         }

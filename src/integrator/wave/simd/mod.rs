@@ -110,24 +110,24 @@ fn gather(
                 shape,
                 to_world,
                 mirrored,
+                stored,
             } => {
-                let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(*shape as usize) else {
+                let corners = match stored {
+                    Some(stored) => ctx.fast.stored_corners(*stored, hit.prim),
+                    None => lookup_corners(ctx, *shape, hit.prim, *to_world, *mirrored),
+                };
+                let Some(c) = corners else {
                     continue;
                 };
-                // The corners `mesh_local` reads (clamped primitive, missing ones at 0).
-                let Some((_, corners)) = mesh.hit_triangle(hit.prim) else {
-                    continue;
+                // World-space corners: the same point and normal as the
+                // reference's object-space ones moved by the transform, up to
+                // rounding; a mirroring one swapped two corners, so the
+                // barycentrics swap too.
+                let (b1, b2) = if *mirrored {
+                    (hit.v, hit.u)
+                } else {
+                    (hit.u, hit.v)
                 };
-                let (mut c, mut b1, mut b2) = (corners, hit.u, hit.v);
-                if let Some(xf) = to_world {
-                    // World-space corners: the same point and normal as the
-                    // reference's object-space ones moved by `xf`, up to rounding.
-                    c = c.map(|p| xf.transform_point3(p));
-                    if *mirrored {
-                        c.swap(1, 2);
-                        (b1, b2) = (b2, b1);
-                    }
-                }
                 if special {
                     v.sphere.set(lane, false);
                 }
@@ -166,6 +166,23 @@ fn gather(
         v.prev_p.set_lane(lane, path.prev_p);
         (v.rng.state[lane], v.rng.inc[lane]) = rng.to_parts();
     }
+}
+
+/// The world-space corners of triangle `prim` of mesh `shape`, read from the
+/// mesh (for meshes past [`tables::CORNER_BUDGET`]).
+fn lookup_corners(
+    ctx: &RenderContext<'_>,
+    shape: u32,
+    prim: u32,
+    to_world: Option<glam::Affine3A>,
+    mirrored: bool,
+) -> Option<[glam::Vec3; 3]> {
+    let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(shape as usize) else {
+        return None;
+    };
+    // The corners `mesh_local` reads (clamped primitive, missing ones at 0).
+    let (_, corners) = mesh.hit_triangle(prim)?;
+    Some(tables::world_corners(corners, to_world, mirrored))
 }
 
 /// Writes the shaded lanes back to their paths and streams, queues their

@@ -34,9 +34,27 @@ pub enum FastShape {
         /// barycentrics) to keep the winding normal on the side of the
         /// reference's transformed normal.
         mirrored: bool,
+        /// Where the mesh's world-space corners start in
+        /// [`FastScene::corners`], when they were stored (within
+        /// [`CORNER_BUDGET`]); otherwise the gather reads them from the mesh.
+        stored: Option<StoredCorners>,
     },
     /// A sphere in world space (its object is untransformed).
     Sphere { center: Vec3, radius: f32 },
+}
+
+/// Triangles whose world-space corners a render stores for the gather (36
+/// bytes each: 72 MiB at most). A hit's corners are then one load away
+/// instead of four dependent ones (object, shape, index triple, positions);
+/// meshes beyond the budget keep the lookup, so a huge scene costs no more
+/// memory than before.
+pub const CORNER_BUDGET: usize = 1 << 21;
+
+/// A mesh object's triangles in [`FastScene::corners`]: `count` entries from `start`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StoredCorners {
+    pub start: u32,
+    pub count: u32,
 }
 
 /// The perfect specular lobe of an object's material, if it has one.
@@ -105,21 +123,49 @@ impl FastObject {
 #[derive(Clone, Debug, Default)]
 pub struct FastScene {
     objects: Vec<Option<FastObject>>,
+    /// World-space corners of the meshes' triangles, as the gather uses them
+    /// (moved by the object's transform, two swapped where it mirrors).
+    corners: Vec<[Vec3; 3]>,
 }
 
 impl FastScene {
-    /// The table for `scene` lit by `lights`.
+    /// The table for `scene` lit by `lights`, storing the corners of up to
+    /// [`CORNER_BUDGET`] triangles.
     pub fn new(scene: &Scene, lights: &LightSet) -> Self {
+        Self::with_corner_budget(scene, lights, CORNER_BUDGET)
+    }
+
+    /// [`new`](Self::new) storing the corners of at most `budget` triangles
+    /// (0: every mesh hit looks its corners up, as tests of that path want).
+    /// Objects are stored whole, in scene order, while they fit.
+    pub fn with_corner_budget(scene: &Scene, lights: &LightSet, budget: usize) -> Self {
+        let mut corners = Vec::new();
         let objects = (0..scene.objects.len())
-            .map(|i| fast_object(scene, lights, i))
+            .map(|i| {
+                let mut object = fast_object(scene, lights, i)?;
+                store_corners(scene, &mut object.shape, &mut corners, budget);
+                Some(object)
+            })
             .collect();
-        FastScene { objects }
+        FastScene { objects, corners }
     }
 
     /// Object `object` if the kernel shades it.
     #[inline]
     pub fn object(&self, object: u32) -> Option<&FastObject> {
         self.objects.get(object as usize)?.as_ref()
+    }
+
+    /// The world-space corners of triangle `prim` of a mesh stored at
+    /// `stored`; `None` for a primitive out of its range.
+    #[inline]
+    pub fn stored_corners(&self, stored: StoredCorners, prim: u32) -> Option<[Vec3; 3]> {
+        if prim >= stored.count {
+            return None;
+        }
+        self.corners
+            .get(stored.start as usize + prim as usize)
+            .copied()
     }
 
     /// True when no object qualifies (the kernel is never worth calling).
@@ -148,6 +194,7 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
                 shape: instance.shape,
                 to_world,
                 mirrored: to_world.is_some_and(|xf| xf.matrix3.determinant() < 0.0),
+                stored: None,
             }
         }
         Shape::Sphere(sphere) if to_world.is_none() => FastShape::Sphere {
@@ -199,6 +246,61 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
         has_smooth,
         emitter,
     })
+}
+
+/// Appends the world-space corners of `shape`'s triangles to `corners` and
+/// records where they are, if the mesh fits in what is left of `budget`.
+fn store_corners(
+    scene: &Scene,
+    shape: &mut FastShape,
+    corners: &mut Vec<[Vec3; 3]>,
+    budget: usize,
+) {
+    let FastShape::Mesh {
+        shape: index,
+        to_world,
+        mirrored,
+        stored,
+    } = shape
+    else {
+        return;
+    };
+    let Some(Shape::Mesh(mesh)) = scene.shapes.get(*index as usize) else {
+        return;
+    };
+    let count = mesh.indices.len();
+    let (Ok(start), Ok(count32)) = (u32::try_from(corners.len()), u32::try_from(count)) else {
+        return;
+    };
+    if count > budget.saturating_sub(corners.len()) {
+        return;
+    }
+    corners.reserve_exact(count);
+    for prim in 0..count32 {
+        let Some((_, c)) = mesh.hit_triangle(prim) else {
+            return;
+        };
+        corners.push(world_corners(c, *to_world, *mirrored));
+    }
+    *stored = Some(StoredCorners {
+        start,
+        count: count32,
+    });
+}
+
+/// A mesh triangle's object-space corners `c` in world space: moved by
+/// `to_world`, with two swapped where it mirrors (the gather swaps the hit's
+/// barycentrics to match).
+#[inline]
+pub fn world_corners(c: [Vec3; 3], to_world: Option<Affine3A>, mirrored: bool) -> [Vec3; 3] {
+    let Some(xf) = to_world else {
+        return c;
+    };
+    let mut c = c.map(|p| xf.transform_point3(p));
+    if mirrored {
+        c.swap(1, 2);
+    }
+    c
 }
 
 /// The emitter data of mesh light `light`; `None` for any other kind.
