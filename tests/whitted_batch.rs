@@ -11,6 +11,7 @@ mod common;
 
 use common::hand_built::{add, add_emitters, empty_scene, local_lights, quad, sky};
 use ember::accel::{self, Backend};
+use ember::bsdf::{BrdfKind, BrdfParams};
 use ember::camera::{Camera, CameraDesc};
 use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::whitted::Whitted;
@@ -196,10 +197,27 @@ struct Traced {
     reference_stats: RenderStats,
 }
 
+/// The batch with its SIMD lanes off (the scalar steps only, which must equal
+/// the reference bit for bit) against the reference.
 fn trace_both(scene: &Scene, backend: Backend, whitted: &Whitted, rays: &[Ray]) -> Traced {
+    trace_both_with(scene, backend, whitted, rays, false)
+}
+
+/// The batch (`simd`: as renders run it, its SIMD lanes on) against the reference.
+fn trace_both_with(
+    scene: &Scene,
+    backend: Backend,
+    whitted: &Whitted,
+    rays: &[Ray],
+    simd: bool,
+) -> Traced {
     let accel = accel::build(backend, &scene.shapes, &scene.instances()).unwrap();
     let lights = scene_lights(scene);
-    let ctx = RenderContext::new(scene, accel.as_ref(), &lights);
+    let ctx = if simd {
+        RenderContext::new(scene, accel.as_ref(), &lights)
+    } else {
+        RenderContext::scalar(scene, accel.as_ref(), &lights)
+    };
     let stream = |i: usize| Rng::new(9, i as u64);
     let mut rngs: Vec<Rng> = (0..rays.len()).map(stream).collect();
     let mut batch = vec![Vec3::ZERO; rays.len()];
@@ -405,4 +423,159 @@ fn batch_matches_the_reference_on_embree() {
     for (name, s, w) in cases() {
         batch_equals_reference(name, &s, &w, Backend::Embree);
     }
+}
+
+/// A plain material of diffuse `kd`, specular `ks` and the smooth model `kind`
+/// (`None`: classic Blinn-Phong), for the SIMD lanes' scenes.
+fn smooth(kd: f32, ks: f32, kind: Option<(BrdfKind, f32, bool)>) -> Material {
+    let brdf = kind.map(|(kind, exponent, normalized)| BrdfParams {
+        kind,
+        exponent,
+        normalized,
+        kd_fresnel: kind == BrdfKind::TorranceSparrow,
+        refractive_index: (kind == BrdfKind::TorranceSparrow).then_some(1.5),
+    });
+    Material {
+        brdf,
+        ..plain(kd, ks)
+    }
+}
+
+/// What the batch's SIMD lanes take, and everything next to it: untextured
+/// quads (one of them glowing) and spheres of every smooth model, a one-sided
+/// mesh light facing away, a sphere light placed by a
+/// similarity (sampled lane-wise) and one `inside` which every shading point
+/// is (sampled by its scalar steps), beside the scene of the other tests
+/// (textured, specular and emissive objects, every other kind of light).
+fn lanes_scene(depth: u32, inside: bool) -> Scene {
+    let mut s = scene(depth);
+    let models = [
+        None,
+        Some((BrdfKind::OriginalPhong, 30.0, false)),
+        Some((BrdfKind::ModifiedPhong, 90.0, true)),
+        Some((BrdfKind::ModifiedBlinnPhong, 50.0, true)),
+        Some((BrdfKind::TorranceSparrow, 40.0, false)),
+    ];
+    for (k, model) in models.into_iter().enumerate() {
+        let x = -2.5 + k as f32;
+        let wall = quad([
+            Vec3::new(x, 3.0, 0.0),
+            Vec3::new(x + 1.0, 3.0, 0.0),
+            Vec3::new(x + 1.0, 3.0, 3.0),
+            Vec3::new(x, 3.0, 3.0),
+        ]);
+        add(
+            &mut s,
+            wall,
+            Affine3A::IDENTITY,
+            smooth(0.5, 0.4, model),
+            (k == 2).then_some(Vec3::new(30.0, 20.0, 10.0)),
+        );
+        let ball = Shape::Sphere(Sphere {
+            center: Vec3::new(x + 0.5, 1.6, 1.9),
+            radius: 0.3,
+        });
+        add(
+            &mut s,
+            ball,
+            Affine3A::IDENTITY,
+            smooth(0.3, 0.6, model),
+            None,
+        );
+    }
+    // A panel facing up, away from everything it could light: it lights
+    // nothing unless taken for two-sided.
+    let panel = quad([
+        Vec3::new(0.5, 0.5, 2.8),
+        Vec3::new(1.5, 0.5, 2.8),
+        Vec3::new(1.5, 1.5, 2.8),
+        Vec3::new(0.5, 1.5, 2.8),
+    ]);
+    add(
+        &mut s,
+        panel,
+        Affine3A::IDENTITY,
+        plain(0.0, 0.0),
+        Some(Vec3::splat(50.0)),
+    );
+    let bulb = Shape::Sphere(Sphere {
+        center: Vec3::ZERO,
+        radius: 0.5,
+    });
+    let placed = Affine3A::from_translation(Vec3::new(-1.5, 0.5, 2.2))
+        * Affine3A::from_scale(Vec3::splat(0.4));
+    add(
+        &mut s,
+        bulb,
+        placed,
+        plain(0.0, 0.0),
+        Some(Vec3::splat(300.0)),
+    );
+    if inside {
+        let dome = Shape::Sphere(Sphere {
+            center: Vec3::new(0.0, 0.0, 1.0),
+            radius: 12.0,
+        });
+        add(
+            &mut s,
+            dome,
+            Affine3A::IDENTITY,
+            plain(0.0, 0.0),
+            Some(Vec3::splat(2.0)),
+        );
+    }
+    s
+}
+
+/// The batch as renders run it (SIMD lanes on) against the reference, per
+/// sample up to the lanes' rounding, on the lanes' scenes with and without
+/// culled back faces; the lanes shade a good share of the camera vertices
+/// (the rest see textured, specular or emissive objects, or nothing).
+fn lanes_match_reference(backend: Backend) {
+    for (name, inside, culling) in [
+        ("lanes", false, false),
+        ("lanes, inside a sphere light", true, false),
+        ("lanes, culled", false, true),
+    ] {
+        let mut s = lanes_scene(4, inside);
+        s.backface_culling = culling;
+        add_back_facing_quad(&mut s);
+        let rays = rays(600);
+        let t = trace_both_with(&s, backend, &Whitted::new(None), &rays, true);
+        let close = t
+            .reference
+            .iter()
+            .zip(&t.batch)
+            .filter(|(r, b)| {
+                (**r - **b).abs().max_element() <= 1e-4 * r.abs().max_element().max(1e-2)
+            })
+            .count();
+        // A shadow ray whose origin rounds to the other side of an occluder's
+        // edge changes its sample: allow one in a hundred.
+        assert!(
+            close * 100 >= rays.len() * 99,
+            "{backend} {name}: only {close} of {} samples agree",
+            rays.len()
+        );
+        let shaded = t.batch_stats.simd_vertices;
+        assert!(
+            shaded * 6 >= rays.len() as u64,
+            "{backend} {name}: the lanes shaded only {shaded} camera vertices"
+        );
+        assert_eq!(
+            t.batch_stats.camera_back_faces, t.reference_stats.camera_back_faces,
+            "{name}"
+        );
+    }
+}
+
+#[test]
+fn simd_camera_vertices_match_the_reference() {
+    lanes_match_reference(Backend::Bvh);
+}
+
+#[cfg(feature = "embree")]
+#[test]
+fn simd_camera_vertices_match_the_reference_on_embree() {
+    lanes_match_reference(Backend::Embree);
 }

@@ -99,21 +99,15 @@ pub fn to_fixed(v: f32) -> i128 {
     };
     // f32 × 2^32 is exact in f64; the rounding is the only step and is deterministic.
     let x = v as f64 * FIXED_SCALE;
-    // Below 2^63 (radiance under 2^31, i.e. always but for the wildest fireflies)
-    // the hardware f64 → i64 truncation and an exact fraction test give the
-    // same integer as `x.round() as i128` (ties away from zero), without the
-    // libm call and the software i128 conversion.
-    if x.abs() < 9.223_372_036_854_775e18 {
-        let t = x as i64;
-        let frac = x - t as f64; // exact: both are multiples of x's ulp
-        let away = if frac >= 0.5 {
-            1
-        } else if frac <= -0.5 {
-            -1
-        } else {
-            0
-        };
-        (t + away) as i128
+    // Below 2^52, adding ±0.5 is exact (x has at most 24 significant bits,
+    // and sums below 2^52 keep every half), so truncating the sum rounds ties
+    // away from zero exactly as `x.round()` does; from 2^52 to 2^63 x is an
+    // integer already. Both give the same integer as `x.round() as i128`
+    // without the libm call and the software i128 conversion.
+    if x.abs() < 4.503_599_627_370_496e15 {
+        (x + 0.5f64.copysign(x)) as i64 as i128
+    } else if x.abs() < 9.223_372_036_854_775e18 {
+        x as i64 as i128
     } else {
         x.round() as i128
     }
@@ -410,6 +404,28 @@ mod tests {
             2.8e14,
         ] {
             assert_eq!(to_fixed(v), (v as f64 * FIXED_SCALE).round() as i128, "{v}");
+        }
+        // Every path, its boundaries and the ties: a spread of bit patterns
+        // over all exponents, both signs, and exact halves of 2^-32.
+        let exact =
+            |v: f32| (v.clamp(-FIXED_LIMIT, FIXED_LIMIT) as f64 * FIXED_SCALE).round() as i128;
+        let mut bits = 0x9E37_79B9u32;
+        for _ in 0..200_000 {
+            bits = bits.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+            let v = f32::from_bits(bits);
+            if v.is_finite() {
+                assert_eq!(to_fixed(v), exact(v), "{v:e} ({bits:#x})");
+            }
+        }
+        for m in 0..5000u32 {
+            for sign in [1.0f32, -1.0] {
+                let tie = sign * (2 * m + 1) as f32 * (-33f32).exp2();
+                assert_eq!(to_fixed(tie), exact(tie), "{tie:e}");
+                for edge in [2f32.powi(20), 2f32.powi(31)] {
+                    let v = sign * f32::from_bits(edge.to_bits() - 2500 + m);
+                    assert_eq!(to_fixed(v), exact(v), "{v:e}");
+                }
+            }
         }
     }
 

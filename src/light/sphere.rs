@@ -162,6 +162,14 @@ impl SphereLight {
         })
     }
 
+    /// The world-space centre and radius of a light placed by a similarity
+    /// transform (which [`sample`](Self::sample) samples as that sphere);
+    /// `None` for an ellipsoid.
+    pub fn world_sphere(&self) -> Option<(Vec3, f32)> {
+        self.similarity
+            .then_some((self.world_center, self.world_radius))
+    }
+
     /// [`sample`](Self::sample) for a similarity transform, where the world
     /// shape is the sphere (`world_center`, `world_radius`) and the cone can be
     /// sampled in world space directly (same density as the general path).

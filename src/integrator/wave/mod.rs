@@ -26,6 +26,7 @@ mod shadow;
 mod simd;
 
 pub use simd::FastScene;
+pub(crate) use simd::direct;
 
 use super::path::{PathState, PathTracer};
 use super::surface::surface_at;

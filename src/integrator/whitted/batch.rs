@@ -1,16 +1,20 @@
 //! The batch renders run
 //! ([`li_batch`](crate::integrator::Integrator::li_batch)): the reference's
 //! per-vertex steps over many camera samples, their camera rays traced as one
-//! coherent packet and their shadow rays as one batch, the hits shaded two
-//! samples at a time. Each sample draws from its own stream in the
-//! order [`Whitted::li_reference`] does, so the values are the reference's
-//! (`tests/whitted_batch.rs` checks them bit for bit on the BVH).
+//! coherent packet and their shadow rays as one batch. Camera hits on plain
+//! materials of still, untextured meshes and spheres are shaded 16 at a time
+//! in SIMD lanes (`integrator::wave::direct`); the other hits by the scalar
+//! steps, two samples at a time. Each sample draws from its own stream in the
+//! order [`Whitted::li_reference`] does, so the values are the reference's:
+//! bit for bit with the lanes off ([`RenderContext::scalar`]), up to the
+//! lanes' rounding with them on (`tests/whitted_batch.rs` checks both).
 
 use super::{
     Branch, RayTree, Vertex, Whitted, light_contribution, light_sample, local_light, shade_direct,
 };
 use crate::accel::Hit;
 use crate::geometry::Ray;
+use crate::integrator::wave::direct;
 use crate::integrator::{RenderContext, RenderStats};
 use crate::math::Rng;
 use glam::Vec3;
@@ -33,37 +37,57 @@ impl Whitted {
             shadows,
             trees,
             spare_trees,
+            rest,
+            lanes,
         } = scratch;
         // Empty already, unless a panic cut the thread's previous batch short.
         shadows.clear();
         trees.clear();
+        rest.clear();
         // ---- Camera rays, one coherent packet
         hits.clear();
         hits.resize(n, None);
         stats.rays += n as u64;
         ctx.accel.intersect_batch(&rays[..n], hits, true);
-        // ---- Each hit as the reference shades it, its shadow rays queued;
-        // two samples at a time, interleaved (see `shade_camera_pair`)
+        // ---- The camera vertices the SIMD lanes take (plain materials on
+        // still, untextured meshes and spheres), their shadow rays queued
+        if ctx.fast.is_empty() {
+            rest.extend(0..n as u32);
+        } else {
+            direct::shade_camera_hits(
+                ctx,
+                &rays[..n],
+                hits,
+                &mut rngs[..n],
+                &mut out[..n],
+                &mut |i, ray, c| shadows.push(i, ray, c),
+                rest,
+                stats,
+                lanes,
+            );
+        }
+        // ---- Every other hit as the reference shades it, its shadow rays
+        // queued; two samples at a time, interleaved (see `shade_camera_pair`)
         let mut pending = Pending {
             shadows,
             trees,
             spare_trees,
         };
-        let mut i = 0;
-        while i < n {
-            if i + 1 < n {
-                let (head, tail) = rngs[i..].split_at_mut(1);
-                let (ra, rb) = (&mut head[0], &mut tail[0]);
-                let (a, b) =
-                    self.shade_two(ctx, [i, i + 1], rays, hits, [ra, rb], stats, &mut pending);
-                (out[i], out[i + 1]) = (a, b);
-                i += 2;
+        for pair in rest.chunks(2) {
+            if let [a, b] = *pair {
+                let (a, b) = (a as usize, b as usize);
+                let Ok([ra, rb]) = rngs.get_disjoint_mut([a, b]) else {
+                    continue;
+                };
+                let (la, lb) =
+                    self.shade_two(ctx, [a, b], rays, hits, [ra, rb], stats, &mut pending);
+                (out[a], out[b]) = (la, lb);
             } else {
+                let i = pair[0] as usize;
                 let rng = &mut rngs[i];
                 out[i] = self.reach(ctx, Branch::camera(rays[i]), hits[i], stats, |v, _| {
                     self.shade_camera_vertex(ctx, i, v, rng, &mut pending)
                 });
-                i += 1;
             }
         }
         // ---- All shadow rays in one batch
@@ -216,6 +240,9 @@ pub(super) struct BatchScratch {
     trees: Vec<(usize, Vec3, RayTree)>,
     /// Empty ray trees whose stacks keep their capacity.
     spare_trees: Vec<RayTree>,
+    /// The samples the SIMD lanes leave to the scalar steps.
+    rest: Vec<u32>,
+    lanes: direct::DirectScratch,
 }
 
 thread_local! {
@@ -236,6 +263,7 @@ impl BatchScratch {
         self.shadows.gains.shrink_to(KEPT_CAPACITY);
         self.shadows.blocked.shrink_to(KEPT_CAPACITY);
         self.trees.shrink_to(KEPT_CAPACITY);
+        self.rest.shrink_to(KEPT_CAPACITY);
         self.spare_trees.truncate(KEPT_CAPACITY);
         for tree in &mut self.spare_trees {
             tree.stack.shrink_to(KEPT_CAPACITY);

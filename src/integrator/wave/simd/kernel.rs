@@ -217,10 +217,10 @@ pub struct KernelParams<'a> {
 }
 
 /// The shading point of every lane.
-struct SurfaceLanes {
-    p: V3s,
+pub(super) struct SurfaceLanes {
+    pub(super) p: V3s,
     /// Unit geometric normal, flipped to the side of `wo` (also the shading normal).
-    n: V3s,
+    pub(super) n: V3s,
     /// The shading frame's tangents (`Frame::from_normal(n)`).
     fs: V3s,
     ft: V3s,
@@ -228,9 +228,9 @@ struct SurfaceLanes {
     wo: V3s,
     /// `wo` in that frame (`lo.z = wo·n`).
     lo: V3s,
-    front_face: Mask,
+    pub(super) front_face: Mask,
     /// Lanes with a smooth part here (a dielectric's coat is outside only).
-    smooth: Mask,
+    pub(super) smooth: Mask,
 }
 
 /// One vertex of every active lane (module docs). `SPECIAL`: some lane hit
@@ -289,7 +289,7 @@ fn absorb(v: &mut VertexLanes, s: &SurfaceLanes, live: Mask) {
 /// The hit point and its normal (`mesh_local` and `interaction_with` for a
 /// flat-shaded triangle whose corners the gather put in world space).
 #[inline(always)]
-fn surface<const SPECIAL: bool>(v: &VertexLanes) -> SurfaceLanes {
+pub(super) fn surface<const SPECIAL: bool>(v: &VertexLanes) -> SurfaceLanes {
     let b0 = 1.0 - v.b1 - v.b2;
     let mut p = v.p0.scale(b0) + v.p1.scale(v.b1) + v.p2.scale(v.b2);
     let raw = (v.p1 - v.p0).cross(v.p2 - v.p0);
@@ -483,31 +483,64 @@ fn sample_lights(
         }
     }
     if mesh.any() {
-        // `warp::uniform_triangle`, then `ShapeSample::from_area`.
-        let su = ur.sqrt();
-        let (b1, b2) = (1.0 - su, uy * su);
-        let target = q[0].scale(1.0 - b1 - b2) + q[1].scale(b1) + q[2].scale(b2);
-        let d = target - s.p;
-        let d2 = d.length_squared();
-        let inv_distance = 1.0 / d2.sqrt();
-        let wi = d.scale(inv_distance);
-        let cos = qn.dot(wi).abs();
-        let pdf = inv_area * d2 / cos;
-        let zero = F32s::splat(0.0);
-        let facing = two_sided | qn.dot(wi).lt(zero);
-        let ok = mesh
-            & d2.gt(F32s::splat(1e-30))
-            & d2.is_finite()
-            & cos.gt(F32s::splat(1e-7))
-            & pdf.gt(zero)
-            & pdf.is_finite()
-            & facing;
-        out.wi = mesh.select3(wi, out.wi);
-        out.distance = mesh.select(d2 * inv_distance, out.distance);
-        out.pdf = mesh.select(pdf, out.pdf);
-        out.sampled = out.sampled | ok;
+        let t = triangle_sample_lanes(s.p, &q, qn, ur, uy, inv_area, two_sided, mesh);
+        out.wi = mesh.select3(t.wi, out.wi);
+        out.distance = mesh.select(t.distance, out.distance);
+        out.pdf = mesh.select(t.pdf, out.pdf);
+        out.sampled = out.sampled | t.ok;
     }
     out
+}
+
+/// A sample of a mesh light's triangle per lane (`MeshLight::sample` after
+/// the pick): the direction, distance and solid-angle pdf from `p`.
+pub(super) struct TriangleSampleLanes {
+    pub(super) wi: V3s,
+    pub(super) distance: F32s,
+    pub(super) pdf: F32s,
+    /// Lanes of `lanes` with a usable sample (facing `p` unless two-sided).
+    pub(super) ok: Mask,
+}
+
+/// The point of triangle `q` (winding normal `qn`) at `(ur, uy)`
+/// (`warp::uniform_triangle`, `ur` the pick's remapped sample) seen from
+/// `p`, with the mesh light's `1 / area` and sidedness (`ShapeSample::from_area`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn triangle_sample_lanes(
+    p: V3s,
+    q: &[V3s; 3],
+    qn: V3s,
+    ur: F32s,
+    uy: F32s,
+    inv_area: F32s,
+    two_sided: Mask,
+    lanes: Mask,
+) -> TriangleSampleLanes {
+    let su = ur.sqrt();
+    let (b1, b2) = (1.0 - su, uy * su);
+    let target = q[0].scale(1.0 - b1 - b2) + q[1].scale(b1) + q[2].scale(b2);
+    let d = target - p;
+    let d2 = d.length_squared();
+    let inv_distance = 1.0 / d2.sqrt();
+    let wi = d.scale(inv_distance);
+    let cos = qn.dot(wi).abs();
+    let pdf = inv_area * d2 / cos;
+    let zero = F32s::splat(0.0);
+    let facing = two_sided | qn.dot(wi).lt(zero);
+    let ok = lanes
+        & d2.gt(F32s::splat(1e-30))
+        & d2.is_finite()
+        & cos.gt(F32s::splat(1e-7))
+        & pdf.gt(zero)
+        & pdf.is_finite()
+        & facing;
+    TriangleSampleLanes {
+        wi,
+        distance: d2 * inv_distance,
+        pdf,
+        ok,
+    }
 }
 
 /// Russian roulette and the stop rule: which lanes go on to a BSDF sample, and
@@ -854,7 +887,7 @@ fn normalize_or(v: V3s, fallback: V3s) -> V3s {
 
 /// The surface point offset by `eps` along the normal, to the side `w` points to.
 #[inline(always)]
-fn offset_origin(s: &SurfaceLanes, w: V3s, eps: f32) -> V3s {
+pub(super) fn offset_origin(s: &SurfaceLanes, w: V3s, eps: f32) -> V3s {
     let out = w.dot(s.n).ge(F32s::splat(0.0));
     let e = F32s::splat(eps);
     out.select3(s.p + s.n.scale(e), s.p - s.n.scale(e))
@@ -863,7 +896,7 @@ fn offset_origin(s: &SurfaceLanes, w: V3s, eps: f32) -> V3s {
 /// `spawn_ray_to(target)`: origin, unit direction and `t_max` of a ray from
 /// the surface ending `eps` short of `target`.
 #[inline(always)]
-fn spawn_to(s: &SurfaceLanes, target: V3s, eps: f32) -> (V3s, V3s, F32s) {
+pub(super) fn spawn_to(s: &SurfaceLanes, target: V3s, eps: f32) -> (V3s, V3s, F32s) {
     let origin = offset_origin(s, target - s.p, eps);
     let d = target - origin;
     let len2 = d.length_squared();
@@ -906,7 +939,7 @@ fn power_heuristic(a: F32s, b: F32s) -> F32s {
 /// The smooth part's `f·cos θi` in world directions (`Bsdf::eval_cos` on a
 /// flat surface: the shading normal is the geometric one).
 #[inline(always)]
-fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> V3s {
+pub(super) fn eval_cos(v: &VertexLanes, s: &SurfaceLanes, wi: V3s, fast: &FastScene) -> V3s {
     let zero = F32s::splat(0.0);
     let above = s.lo.z.gt(zero) & wi.dot(s.n).gt(zero) & s.smooth;
     above.select3(
@@ -991,7 +1024,7 @@ fn black() -> crate::bsdf::SmoothBrdf {
 
 /// `Frame::from_normal`: the tangents `s`, `t` around unit `n`.
 #[inline(always)]
-fn frame(n: V3s) -> (V3s, V3s) {
+pub(super) fn frame(n: V3s) -> (V3s, V3s) {
     let sign = n.z.signum_nonzero();
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;

@@ -8,6 +8,7 @@
 //! every variant rounds as the scalar code does, apart from the kernel's own
 //! documented differences.
 
+pub mod direct;
 mod kernel;
 mod tables;
 
@@ -105,43 +106,8 @@ fn gather(
         let Some(object) = ctx.fast.object(hit.object) else {
             continue;
         };
-        match &object.shape {
-            FastShape::Mesh {
-                shape,
-                to_world,
-                mirrored,
-                stored,
-            } => {
-                let corners = match stored {
-                    Some(stored) => ctx.fast.stored_corners(*stored, hit.prim),
-                    None => lookup_corners(ctx, *shape, hit.prim, *to_world, *mirrored),
-                };
-                let Some(c) = corners else {
-                    continue;
-                };
-                // World-space corners: the same point and normal as the
-                // reference's object-space ones moved by the transform, up to
-                // rounding; a mirroring one swapped two corners, so the
-                // barycentrics swap too.
-                let (b1, b2) = if *mirrored {
-                    (hit.v, hit.u)
-                } else {
-                    (hit.u, hit.v)
-                };
-                if special {
-                    v.sphere.set(lane, false);
-                }
-                v.p0.set_lane(lane, c[0]);
-                v.p1.set_lane(lane, c[1]);
-                v.p2.set_lane(lane, c[2]);
-                v.b1.0[lane] = b1;
-                v.b2.0[lane] = b2;
-            }
-            FastShape::Sphere { center, radius } => {
-                v.sphere.set(lane, true);
-                v.center.set_lane(lane, *center);
-                v.radius.0[lane] = *radius;
-            }
+        if !set_hit_geometry(v, lane, ctx, &hit, object, special) {
+            continue;
         }
         v.active.set(lane, true);
         if special {
@@ -168,8 +134,62 @@ fn gather(
     }
 }
 
+/// Fills lane `lane`'s hit geometry for `hit` on `object`: a triangle's
+/// world-space corners and barycentrics, or a sphere's centre and radius
+/// (`special`: the sphere flag too). False when the triangle cannot be read
+/// (the lane must then stay inactive).
+#[inline(always)]
+fn set_hit_geometry(
+    v: &mut VertexLanes,
+    lane: usize,
+    ctx: &RenderContext<'_>,
+    hit: &Hit,
+    object: &tables::FastObject,
+    special: bool,
+) -> bool {
+    match &object.shape {
+        FastShape::Mesh {
+            shape,
+            to_world,
+            mirrored,
+            stored,
+        } => {
+            let corners = match stored {
+                Some(stored) => ctx.fast.stored_corners(*stored, hit.prim),
+                None => lookup_corners(ctx, *shape, hit.prim, *to_world, *mirrored),
+            };
+            let Some(c) = corners else {
+                return false;
+            };
+            // World-space corners: the same point and normal as the
+            // reference's object-space ones moved by the transform, up to
+            // rounding; a mirroring one swapped two corners, so the
+            // barycentrics swap too.
+            let (b1, b2) = if *mirrored {
+                (hit.v, hit.u)
+            } else {
+                (hit.u, hit.v)
+            };
+            if special {
+                v.sphere.set(lane, false);
+            }
+            v.p0.set_lane(lane, c[0]);
+            v.p1.set_lane(lane, c[1]);
+            v.p2.set_lane(lane, c[2]);
+            v.b1.0[lane] = b1;
+            v.b2.0[lane] = b2;
+        }
+        FastShape::Sphere { center, radius } => {
+            v.sphere.set(lane, true);
+            v.center.set_lane(lane, *center);
+            v.radius.0[lane] = *radius;
+        }
+    }
+    true
+}
+
 /// The world-space corners of triangle `prim` of mesh `shape`, read from the
-/// mesh (for meshes past [`tables::CORNER_BUDGET`]).
+/// mesh (for meshes past `tables::CORNER_BUDGET`).
 fn lookup_corners(
     ctx: &RenderContext<'_>,
     shape: u32,

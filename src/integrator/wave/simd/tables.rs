@@ -35,8 +35,8 @@ pub enum FastShape {
         /// reference's transformed normal.
         mirrored: bool,
         /// Where the mesh's world-space corners start in
-        /// [`FastScene::corners`], when they were stored (within
-        /// [`CORNER_BUDGET`]); otherwise the gather reads them from the mesh.
+        /// `FastScene::corners`, when they were stored (within
+        /// `CORNER_BUDGET` (2^21)); otherwise the gather reads them from the mesh.
         stored: Option<StoredCorners>,
     },
     /// A sphere in world space (its object is untransformed).
@@ -50,7 +50,7 @@ pub enum FastShape {
 /// memory than before.
 pub const CORNER_BUDGET: usize = 1 << 21;
 
-/// A mesh object's triangles in [`FastScene::corners`]: `count` entries from `start`.
+/// A mesh object's triangles in `FastScene::corners`: `count` entries from `start`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct StoredCorners {
     pub start: u32,
@@ -130,7 +130,7 @@ pub struct FastScene {
 
 impl FastScene {
     /// The table for `scene` lit by `lights`, storing the corners of up to
-    /// [`CORNER_BUDGET`] triangles.
+    /// `CORNER_BUDGET` (2^21) triangles.
     pub fn new(scene: &Scene, lights: &LightSet) -> Self {
         Self::with_corner_budget(scene, lights, CORNER_BUDGET)
     }

@@ -1,0 +1,365 @@
+//! The Whitted tracer's camera vertices over lanes: for camera rays that hit
+//! objects of [`FastScene`](super::FastScene) with a plain material (no
+//! specular lobe, so no branches and no absorption follow), the hit point and
+//! normal, one light sample per light and the smooth part's `f·cos θ` are
+//! computed [`LANES`] at a time with the path kernel's steps (`kernel::surface`,
+//! `kernel::eval_cos`, `kernel::spawn_to`).
+//!
+//! The specification is the tracer's own camera vertex (`Whitted::reach`,
+//! then `shade_direct` and `local_light`): the same formulas in the same
+//! order, each sample drawing one 2D sample per light from its own stream in
+//! light order, each sample's shadow rays handed on in light order. Sphere
+//! lights (placed by a similarity, seen from outside) and mesh lights are
+//! sampled lane-wise (`SphereLight::sample_sphere`, `MeshLight::sample`);
+//! every other light by its scalar `LightSet::sample_li` per lane. Rounding differs as the path kernel's does (`kernel` module docs);
+//! `tests/whitted_batch.rs` holds the two to each other per sample.
+
+use super::kernel::{self, VertexLanes};
+use super::tables::FastSpecular;
+use super::{Scratch, set_hit_geometry};
+use crate::accel::Hit;
+use crate::bsdf::SamplingStrategy;
+use crate::geometry::Ray;
+use crate::integrator::{RenderContext, RenderStats};
+use crate::light::Light;
+use crate::light::mesh::MeshLight;
+use crate::math::lanes::{F32s, LANES, Mask, V3s};
+use crate::math::{PI, Rng};
+use glam::Vec3;
+
+/// The lanes of a batch's camera vertices, kept per thread.
+pub struct DirectScratch(Scratch);
+
+impl Default for DirectScratch {
+    fn default() -> Self {
+        DirectScratch(Scratch::new())
+    }
+}
+
+/// Shades the camera vertices of samples `0..n` (`rays[i]` met `hits[i]`)
+/// that the lanes take: writes their emission and ambient light to `out[i]`,
+/// and calls `shadow(i, ray, radiance)` for each of their light samples that
+/// brings light if `ray` is unoccluded. Appends every other sample (misses,
+/// objects the lanes do not take, back faces of triangles) to `rest`, its
+/// stream untouched: the caller shades those.
+#[allow(clippy::too_many_arguments)]
+pub fn shade_camera_hits(
+    ctx: &RenderContext<'_>,
+    rays: &[Ray],
+    hits: &[Option<Hit>],
+    rngs: &mut [Rng],
+    out: &mut [Vec3],
+    shadow: &mut impl FnMut(usize, Ray, Vec3),
+    rest: &mut Vec<u32>,
+    stats: &mut RenderStats,
+    scratch: &mut DirectScratch,
+) {
+    let n = rays.len().min(hits.len()).min(rngs.len()).min(out.len());
+    let v = &mut scratch.0.0;
+    let mut chunk = [0u32; LANES];
+    let mut len = 0;
+    for i in 0..n {
+        if takes(ctx, &hits[i]) {
+            chunk[len] = i as u32;
+            len += 1;
+            if len == LANES {
+                shade_chunk(ctx, rays, hits, rngs, out, shadow, rest, stats, v, &chunk);
+                len = 0;
+            }
+        } else {
+            rest.push(i as u32);
+        }
+    }
+    if len > 0 {
+        shade_chunk(
+            ctx,
+            rays,
+            hits,
+            rngs,
+            out,
+            shadow,
+            rest,
+            stats,
+            v,
+            &chunk[..len],
+        );
+    }
+}
+
+/// The lanes take a hit on an object of the table with a plain material.
+#[inline]
+fn takes(ctx: &RenderContext<'_>, hit: &Option<Hit>) -> bool {
+    hit.and_then(|h| ctx.fast.object(h.object))
+        .is_some_and(|o| o.specular == FastSpecular::None)
+}
+
+/// [`shade_camera_hits`] for the samples `chunk` (at most [`LANES`], all taken).
+#[allow(clippy::too_many_arguments)]
+fn shade_chunk(
+    ctx: &RenderContext<'_>,
+    rays: &[Ray],
+    hits: &[Option<Hit>],
+    rngs: &mut [Rng],
+    out: &mut [Vec3],
+    shadow: &mut impl FnMut(usize, Ray, Vec3),
+    rest: &mut Vec<u32>,
+    stats: &mut RenderStats,
+    v: &mut VertexLanes,
+    chunk: &[u32],
+) {
+    v.active = Mask::splat(false);
+    for (lane, &i) in chunk.iter().enumerate() {
+        let (ray, i) = (&rays[i as usize], i as usize);
+        let Some(hit) = hits[i] else { continue };
+        let Some(object) = ctx.fast.object(hit.object) else {
+            continue;
+        };
+        if !set_hit_geometry(v, lane, ctx, &hit, object, true) {
+            continue;
+        }
+        v.active.set(lane, true);
+        v.t.0[lane] = hit.t;
+        v.set_object(lane, hit.object, object, SamplingStrategy::Cosine, true);
+        v.origin.set_lane(lane, ray.origin);
+        v.dir.set_lane(lane, ray.dir);
+        v.time.0[lane] = ray.time;
+    }
+    let s = surface_lanes(v);
+    // `reach`: the back of a triangle (culled, or counted) is the caller's.
+    let shaded = v.active & (s.front_face | v.sphere);
+    for (lane, &i) in chunk.iter().enumerate() {
+        if !shaded.get(lane) {
+            rest.push(i);
+        }
+    }
+    let mut light_lanes = LightSampleLanes::empty();
+    let draws = shaded & s.smooth;
+    for light in 0..ctx.lights.len() {
+        if !draws.any() {
+            break;
+        }
+        light_lanes.sampled = Mask::splat(false);
+        let (mut ux, mut uy) = (F32s::splat(0.0), F32s::splat(0.0));
+        for lane in draws.lanes() {
+            let u = rngs[chunk[lane] as usize].next_2d();
+            (ux.0[lane], uy.0[lane]) = (u.x, u.y);
+        }
+        // Sphere lights' cones and mesh lights' triangles lane-wise; every
+        // other light (and the lanes inside a sphere light) by its scalar
+        // `sample_li`.
+        let mut scalar = draws;
+        match ctx.lights.get(light) {
+            Some(Light::Sphere { light: sphere, .. }) => {
+                if let Some((center, radius)) = sphere.world_sphere() {
+                    let cone = sphere_cone_lanes(s.p, ux, uy, center, radius, draws);
+                    light_lanes.wi = cone.wi;
+                    light_lanes.distance = cone.distance;
+                    light_lanes.pdf = cone.pdf;
+                    light_lanes.li = V3s::from_vec3(sphere.radiance);
+                    light_lanes.sampled = cone.ok & Mask::splat(sphere.radiance != Vec3::ZERO);
+                    scalar = draws & cone.inside;
+                }
+            }
+            Some(Light::Mesh { light: mesh, .. }) => {
+                let t = mesh_light_lanes(mesh, s.p, ux, uy, draws);
+                light_lanes.wi = t.wi;
+                light_lanes.distance = t.distance;
+                light_lanes.pdf = t.pdf;
+                light_lanes.li = V3s::from_vec3(mesh.radiance);
+                light_lanes.sampled = t.ok & Mask::splat(mesh.radiance != Vec3::ZERO);
+                scalar = Mask::splat(false);
+            }
+            _ => {}
+        }
+        for lane in scalar.lanes() {
+            let u = glam::Vec2::new(ux.0[lane], uy.0[lane]);
+            let Some(ls) = ctx.lights.sample_li(light, s.p.lane(lane), u) else {
+                continue;
+            };
+            if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
+                continue;
+            }
+            light_lanes.sampled.set(lane, true);
+            light_lanes.wi.set_lane(lane, ls.wi);
+            light_lanes.li.set_lane(lane, ls.li);
+            light_lanes.distance.0[lane] = ls.distance;
+            light_lanes.pdf.0[lane] = ls.pdf;
+        }
+        let c = contribution_lanes(v, &s, &light_lanes, ctx);
+        for lane in c.ok.lanes() {
+            let ray = Ray {
+                origin: c.origin.lane(lane),
+                dir: c.dir.lane(lane),
+                t_min: 0.0,
+                t_max: c.t_max.0[lane],
+                time: v.time.0[lane],
+            };
+            shadow(chunk[lane] as usize, ray, c.radiance.lane(lane));
+        }
+    }
+    // `local_light`: emission plus the ambient term.
+    for lane in shaded.lanes() {
+        let i = chunk[lane] as usize;
+        let object = &ctx.scene.objects[v.object[lane] as usize];
+        let ambient = ctx
+            .scene
+            .materials
+            .get(object.material as usize)
+            .map_or(Vec3::ZERO, |m| m.ambient);
+        out[i] = object.emission.unwrap_or(Vec3::ZERO) + ctx.scene.ambient_light * ambient;
+        stats.simd_vertices += 1;
+    }
+}
+
+/// One light sample per lane (`sampled`: it is usable).
+struct LightSampleLanes {
+    wi: V3s,
+    li: V3s,
+    distance: F32s,
+    pdf: F32s,
+    sampled: Mask,
+}
+
+impl LightSampleLanes {
+    fn empty() -> Self {
+        LightSampleLanes {
+            wi: V3s::splat(0.0),
+            li: V3s::splat(0.0),
+            distance: F32s::splat(0.0),
+            pdf: F32s::splat(1.0),
+            sampled: Mask::splat(false),
+        }
+    }
+}
+
+/// A sphere light's samples from the lanes' points (`SphereLight::sample_sphere`).
+struct ConeLanes {
+    wi: V3s,
+    distance: F32s,
+    pdf: F32s,
+    /// Lanes with a sample.
+    ok: Mask,
+    /// Lanes inside (or on) the sphere, which sample its surface instead.
+    inside: Mask,
+}
+
+/// `SphereLight::sample_sphere` for the lanes `draws` at points `p`, outside
+/// the sphere (`center`, `radius`): a direction uniform in the cone that sees
+/// it (`warp::uniform_cone_narrow` in the frame around the centre's
+/// direction) and the distance to its near side.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx2+fma",
+))]
+fn sphere_cone_lanes(
+    p: V3s,
+    ux: F32s,
+    uy: F32s,
+    center: Vec3,
+    radius: f32,
+    draws: Mask,
+) -> ConeLanes {
+    let zero = F32s::splat(0.0);
+    let dc = V3s::from_vec3(center) - p;
+    let d2 = dc.length_squared();
+    let r2 = F32s::splat(radius * radius);
+    let outside = d2.gt(r2 * 1.0001);
+    // `visible_cone`: 1 − cos θmax without cancellation, and the uniform pdf.
+    let sin2 = r2 / d2;
+    let cos_max = (1.0 - sin2).max(zero).sqrt();
+    let one_minus = sin2 / (1.0 + cos_max);
+    let pdf = (1.0 + cos_max) * d2 / (2.0 * PI * r2);
+    let inv_d = 1.0 / d2.sqrt();
+    let a = ux * one_minus;
+    let sin2_t = (a * (2.0 - a)).max(zero);
+    let disc = (r2 - d2 * sin2_t).max(zero);
+    let t = (d2 * inv_d * (1.0 - a) - disc.sqrt()).max(zero);
+    let n = dc.scale(inv_d);
+    let (fs, ft) = kernel::frame(n);
+    let sin_t = sin2_t.sqrt();
+    let (sin_p, cos_p) = (2.0 * PI * uy).sin_cos();
+    let wi = fs.scale(sin_t * cos_p) + ft.scale(sin_t * sin_p) + n.scale(1.0 - a);
+    ConeLanes {
+        wi,
+        distance: t,
+        pdf,
+        ok: draws & outside & d2.is_finite() & t.gt(zero) & pdf.is_finite(),
+        inside: draws & !outside,
+    }
+}
+
+/// `MeshLight::sample` for the lanes `draws` at points `p`: a triangle picked
+/// ∝ area with `ux` (remapped for the point), a uniform point in it.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx2+fma",
+))]
+fn mesh_light_lanes(
+    m: &MeshLight,
+    p: V3s,
+    ux: F32s,
+    uy: F32s,
+    draws: Mask,
+) -> kernel::TriangleSampleLanes {
+    let (tri, ur) = m.pick_triangle_lanes(ux);
+    let mut q = [V3s::splat(0.0); 3];
+    let mut qn = V3s::splat(0.0);
+    m.triangle_lanes(&tri, draws, &mut q, &mut qn);
+    let inv_area = F32s::splat(1.0 / m.area);
+    let two_sided = Mask::splat(m.two_sided);
+    kernel::triangle_sample_lanes(p, &q, qn, ur, uy, inv_area, two_sided, draws)
+}
+
+/// What each lane's light sample brings (`light_contribution`): the shadow
+/// ray and its radiance, where `ok`.
+struct ContributionLanes {
+    origin: V3s,
+    dir: V3s,
+    t_max: F32s,
+    radiance: V3s,
+    ok: Mask,
+}
+
+/// The lanes' hit points and normals, compiled per instruction set.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx2+fma",
+))]
+fn surface_lanes(v: &VertexLanes) -> kernel::SurfaceLanes {
+    kernel::surface::<true>(v)
+}
+
+/// `light_contribution` lane-wise: `f·cos θ` of the smooth part, the shadow
+/// ray to the sampled point (or along `wi` for lights at infinity) and
+/// `f · li / pdf`; lanes where `f` is zero bring nothing.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx2+fma",
+))]
+fn contribution_lanes(
+    v: &VertexLanes,
+    s: &kernel::SurfaceLanes,
+    ls: &LightSampleLanes,
+    ctx: &RenderContext<'_>,
+) -> ContributionLanes {
+    let eps = ctx.scene.shadow_ray_epsilon;
+    let f = kernel::eval_cos(v, s, ls.wi, &ctx.fast);
+    let zero = F32s::splat(0.0);
+    let f_zero = f.x.eq(zero) & f.y.eq(zero) & f.z.eq(zero);
+    let at_point = ls.distance.is_finite();
+    let target = s.p + ls.wi.scale(ls.distance);
+    let (to_origin, to_dir, to_t_max) = kernel::spawn_to(s, target, eps);
+    let along_origin = kernel::offset_origin(s, ls.wi, eps);
+    let fl = f.mul_elem(ls.li);
+    ContributionLanes {
+        origin: at_point.select3(to_origin, along_origin),
+        dir: at_point.select3(to_dir, ls.wi),
+        t_max: at_point.select(to_t_max, F32s::splat(f32::INFINITY)),
+        radiance: V3s {
+            x: fl.x / ls.pdf,
+            y: fl.y / ls.pdf,
+            z: fl.z / ls.pdf,
+        },
+        ok: ls.sampled & !f_zero,
+    }
+}
