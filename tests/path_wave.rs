@@ -81,7 +81,8 @@ fn materials() -> Vec<Material> {
 }
 
 /// A floor, one sphere per material after the first, a one-sided mesh light, an
-/// ellipsoid light, and a point, spot, directional, area and environment light.
+/// ellipsoid light, a sphere light, and a point, spot, directional, area and
+/// environment light.
 fn scene() -> Scene {
     let mut s = empty_scene("wave.xml", 4);
     s.background = Vec3::new(0.1, 0.0, 0.0);
@@ -98,6 +99,20 @@ fn scene() -> Scene {
         add(&mut s, sphere, Affine3A::IDENTITY, m, None);
     }
     add_emitters(&mut s, plain(0.0, 0.0, None), 1.0);
+    // A sphere light placed by a similarity (sampled lane-wise from outside).
+    let bulb = Shape::Sphere(Sphere {
+        center: Vec3::ZERO,
+        radius: 0.5,
+    });
+    let placed = Affine3A::from_translation(Vec3::new(1.5, -1.5, 2.0))
+        * Affine3A::from_scale(Vec3::splat(0.6));
+    add(
+        &mut s,
+        bulb,
+        placed,
+        plain(0.0, 0.0, None),
+        Some(Vec3::splat(20.0)),
+    );
     s.lights = local_lights(1.0);
     s.lights.push(sky(1.0));
     s

@@ -23,8 +23,8 @@ use crate::geometry::Ray;
 use crate::integrator::{RenderContext, RenderStats};
 use crate::light::Light;
 use crate::light::mesh::MeshLight;
+use crate::math::Rng;
 use crate::math::lanes::{F32s, LANES, Mask, V3s};
-use crate::math::{PI, Rng};
 use glam::Vec3;
 
 /// The lanes of a batch's camera vertices, kept per thread.
@@ -232,21 +232,7 @@ impl LightSampleLanes {
     }
 }
 
-/// A sphere light's samples from the lanes' points (`SphereLight::sample_sphere`).
-struct ConeLanes {
-    wi: V3s,
-    distance: F32s,
-    pdf: F32s,
-    /// Lanes with a sample.
-    ok: Mask,
-    /// Lanes inside (or on) the sphere, which sample its surface instead.
-    inside: Mask,
-}
-
-/// `SphereLight::sample_sphere` for the lanes `draws` at points `p`, outside
-/// the sphere (`center`, `radius`): a direction uniform in the cone that sees
-/// it (`warp::uniform_cone_narrow` in the frame around the centre's
-/// direction) and the distance to its near side.
+/// `kernel::sphere_cone_lanes`, compiled per instruction set.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
     "x86_64+avx2+fma",
@@ -258,34 +244,8 @@ fn sphere_cone_lanes(
     center: Vec3,
     radius: f32,
     draws: Mask,
-) -> ConeLanes {
-    let zero = F32s::splat(0.0);
-    let dc = V3s::from_vec3(center) - p;
-    let d2 = dc.length_squared();
-    let r2 = F32s::splat(radius * radius);
-    let outside = d2.gt(r2 * 1.0001);
-    // `visible_cone`: 1 − cos θmax without cancellation, and the uniform pdf.
-    let sin2 = r2 / d2;
-    let cos_max = (1.0 - sin2).max(zero).sqrt();
-    let one_minus = sin2 / (1.0 + cos_max);
-    let pdf = (1.0 + cos_max) * d2 / (2.0 * PI * r2);
-    let inv_d = 1.0 / d2.sqrt();
-    let a = ux * one_minus;
-    let sin2_t = (a * (2.0 - a)).max(zero);
-    let disc = (r2 - d2 * sin2_t).max(zero);
-    let t = (d2 * inv_d * (1.0 - a) - disc.sqrt()).max(zero);
-    let n = dc.scale(inv_d);
-    let (fs, ft) = kernel::frame(n);
-    let sin_t = sin2_t.sqrt();
-    let (sin_p, cos_p) = (2.0 * PI * uy).sin_cos();
-    let wi = fs.scale(sin_t * cos_p) + ft.scale(sin_t * sin_p) + n.scale(1.0 - a);
-    ConeLanes {
-        wi,
-        distance: t,
-        pdf,
-        ok: draws & outside & d2.is_finite() & t.gt(zero) & pdf.is_finite(),
-        inside: draws & !outside,
-    }
+) -> kernel::ConeLanes {
+    kernel::sphere_cone_lanes(p, ux, uy, center, radius, draws)
 }
 
 /// `MeshLight::sample` for the lanes `draws` at points `p`: a triangle picked

@@ -418,7 +418,8 @@ struct LightLanes {
 
 /// Picks one light per lane ∝ power (`LightSet::pick`) and samples it:
 /// mesh lights lane-wise (`MeshLight::sample`: a triangle ∝ area, a uniform
-/// point in it), every other kind with its scalar `sample_li`.
+/// point in it), sphere lights seen from outside too
+/// ([`sphere_cone_lanes`]), every other kind with its scalar `sample_li`.
 #[inline(always)]
 fn sample_lights(
     s: &SurfaceLanes,
@@ -469,7 +470,21 @@ fn sample_lights(
             two_sided = two_sided | (these & Mask::splat(m.two_sided));
             continue;
         }
-        for i in these.lanes() {
+        let mut scalar = these;
+        if let Some(Light::Sphere { light: sphere, .. }) = lights.get(light)
+            && let Some((center, radius)) = sphere.world_sphere()
+        {
+            // Seen from outside, a sphere light's cone lane-wise.
+            let cone = sphere_cone_lanes(s.p, ux, uy, center, radius, these);
+            let outside = these & !cone.inside;
+            out.wi = outside.select3(cone.wi, out.wi);
+            out.li = outside.select3(V3s::from_vec3(sphere.radiance), out.li);
+            out.distance = outside.select(cone.distance, out.distance);
+            out.pdf = outside.select(cone.pdf, out.pdf);
+            out.sampled = out.sampled | cone.ok;
+            scalar = cone.inside;
+        }
+        for i in scalar.lanes() {
             let Some(ls) = lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i]))
             else {
                 continue;
@@ -490,6 +505,59 @@ fn sample_lights(
         out.sampled = out.sampled | t.ok;
     }
     out
+}
+
+/// A sphere light's samples from the lanes' points (`SphereLight::sample_sphere`).
+pub(super) struct ConeLanes {
+    pub(super) wi: V3s,
+    pub(super) distance: F32s,
+    pub(super) pdf: F32s,
+    /// Lanes with a sample.
+    pub(super) ok: Mask,
+    /// Lanes inside (or on) the sphere, which sample its surface instead.
+    pub(super) inside: Mask,
+}
+
+/// `SphereLight::sample_sphere` for the lanes `draws` at points `p`, outside
+/// the sphere (`center`, `radius`): a direction uniform in the cone that sees
+/// it (`warp::uniform_cone_narrow` in the frame around the centre's
+/// direction) and the distance to its near side.
+#[inline(always)]
+pub(super) fn sphere_cone_lanes(
+    p: V3s,
+    ux: F32s,
+    uy: F32s,
+    center: glam::Vec3,
+    radius: f32,
+    draws: Mask,
+) -> ConeLanes {
+    let zero = F32s::splat(0.0);
+    let dc = V3s::from_vec3(center) - p;
+    let d2 = dc.length_squared();
+    let r2 = F32s::splat(radius * radius);
+    let outside = d2.gt(r2 * 1.0001);
+    // `visible_cone`: 1 − cos θmax without cancellation, and the uniform pdf.
+    let sin2 = r2 / d2;
+    let cos_max = (1.0 - sin2).max(zero).sqrt();
+    let one_minus = sin2 / (1.0 + cos_max);
+    let pdf = (1.0 + cos_max) * d2 / (2.0 * PI * r2);
+    let inv_d = 1.0 / d2.sqrt();
+    let a = ux * one_minus;
+    let sin2_t = (a * (2.0 - a)).max(zero);
+    let disc = (r2 - d2 * sin2_t).max(zero);
+    let t = (d2 * inv_d * (1.0 - a) - disc.sqrt()).max(zero);
+    let n = dc.scale(inv_d);
+    let (fs, ft) = frame(n);
+    let sin_t = sin2_t.sqrt();
+    let (sin_p, cos_p) = (2.0 * PI * uy).sin_cos();
+    let wi = fs.scale(sin_t * cos_p) + ft.scale(sin_t * sin_p) + n.scale(1.0 - a);
+    ConeLanes {
+        wi,
+        distance: t,
+        pdf,
+        ok: draws & outside & d2.is_finite() & t.gt(zero) & pdf.is_finite(),
+        inside: draws & !outside,
+    }
 }
 
 /// A sample of a mesh light's triangle per lane (`MeshLight::sample` after
