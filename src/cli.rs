@@ -589,7 +589,9 @@ fn render(args: &RenderArgs) -> anyhow::Result<i32> {
         .unwrap_or_else(rayon::current_num_threads);
     for camera in &cameras {
         let spp = args.spp.unwrap_or(camera.samples).max(1);
-        let need = memory::render_bytes(camera.width, camera.height, spp, threads);
+        // The film and sample batches, and the SIMD kernel's object table.
+        let need = memory::render_bytes(camera.width, camera.height, spp, threads)
+            .saturating_add(crate::integrator::wave::FastScene::bytes_bound(scene));
         let what = format!(
             "Camera {} ({}×{}, {spp} spp)",
             camera.id, camera.width, camera.height

@@ -416,6 +416,29 @@ fn simd_matches_reference(scene: &Scene, rays: &[Ray]) -> f64 {
     simd as f64 / all as f64
 }
 
+/// The corner table stores every admitted mesh triangle within its budget,
+/// and the memory estimate covers it; a zero budget stores none.
+#[test]
+fn corner_table_stays_within_its_budget_and_estimate() {
+    let scene = diffuse_box();
+    let lights = scene_lights(&scene);
+    let triangles: usize = scene
+        .shapes
+        .iter()
+        .map(|s| match s {
+            Shape::Mesh(m) => m.indices.len(),
+            _ => 0,
+        })
+        .sum();
+    let full = FastScene::new(&scene, &lights);
+    assert_eq!(full.stored_triangles(), triangles);
+    assert!(FastScene::bytes_bound(&scene) >= 36 * triangles as u64);
+    for budget in [0, triangles - 1] {
+        let some = FastScene::with_corner_budget(&scene, &lights, budget);
+        assert!(some.stored_triangles() <= budget, "budget {budget}");
+    }
+}
+
 #[test]
 fn simd_engine_matches_the_reference_in_a_diffuse_box() {
     let share = simd_matches_reference(&diffuse_box(), &box_rays(2000));

@@ -150,6 +150,29 @@ impl FastScene {
         FastScene { objects, corners }
     }
 
+    /// At most the bytes [`new`](Self::new) allocates for `scene`: its
+    /// stored corners (36 bytes a triangle, within `CORNER_BUDGET`) and one
+    /// entry per object, for the memory estimate made before rendering.
+    pub fn bytes_bound(scene: &Scene) -> u64 {
+        let triangles: u64 = scene
+            .objects
+            .iter()
+            .filter_map(|o| match scene.shapes.get(o.instance.shape as usize) {
+                Some(Shape::Mesh(mesh)) => Some(mesh.indices.len() as u64),
+                _ => None,
+            })
+            .fold(0u64, u64::saturating_add);
+        let corners = triangles.min(CORNER_BUDGET as u64) * std::mem::size_of::<[Vec3; 3]>() as u64;
+        let objects = (scene.objects.len() as u64)
+            .saturating_mul(std::mem::size_of::<Option<FastObject>>() as u64);
+        corners.saturating_add(objects)
+    }
+
+    /// Triangles whose corners are stored.
+    pub fn stored_triangles(&self) -> usize {
+        self.corners.len()
+    }
+
     /// Object `object` if the kernel shades it.
     #[inline]
     pub fn object(&self, object: u32) -> Option<&FastObject> {
