@@ -55,35 +55,47 @@ pub fn shade_camera_hits(
     scratch: &mut DirectScratch,
 ) {
     let n = rays.len().min(hits.len()).min(rngs.len()).min(out.len());
+    let mut batch = CameraBatch {
+        ctx,
+        rays,
+        hits,
+        rngs,
+        out,
+        shadow,
+        rest,
+        stats,
+    };
     let v = &mut scratch.0.0;
     let mut chunk = [0u32; LANES];
     let mut len = 0;
-    for i in 0..n {
-        if takes(ctx, &hits[i]) {
+    for (i, hit) in hits[..n].iter().enumerate() {
+        if takes(ctx, hit) {
             chunk[len] = i as u32;
             len += 1;
             if len == LANES {
-                shade_chunk(ctx, rays, hits, rngs, out, shadow, rest, stats, v, &chunk);
+                batch.shade_chunk(v, &chunk);
                 len = 0;
             }
         } else {
-            rest.push(i as u32);
+            batch.rest.push(i as u32);
         }
     }
     if len > 0 {
-        shade_chunk(
-            ctx,
-            rays,
-            hits,
-            rngs,
-            out,
-            shadow,
-            rest,
-            stats,
-            v,
-            &chunk[..len],
-        );
+        batch.shade_chunk(v, &chunk[..len]);
     }
+}
+
+/// The camera samples of one [`shade_camera_hits`] call and where their
+/// results go.
+struct CameraBatch<'a, 'c, F> {
+    ctx: &'a RenderContext<'c>,
+    rays: &'a [Ray],
+    hits: &'a [Option<Hit>],
+    rngs: &'a mut [Rng],
+    out: &'a mut [Vec3],
+    shadow: &'a mut F,
+    rest: &'a mut Vec<u32>,
+    stats: &'a mut RenderStats,
 }
 
 /// The lanes take a hit on an object of the table with a plain material.
@@ -93,141 +105,108 @@ fn takes(ctx: &RenderContext<'_>, hit: &Option<Hit>) -> bool {
         .is_some_and(|o| o.specular == FastSpecular::None)
 }
 
-/// [`shade_camera_hits`] for the samples `chunk` (at most [`LANES`], all taken).
-#[allow(clippy::too_many_arguments)]
-fn shade_chunk(
-    ctx: &RenderContext<'_>,
-    rays: &[Ray],
-    hits: &[Option<Hit>],
-    rngs: &mut [Rng],
-    out: &mut [Vec3],
-    shadow: &mut impl FnMut(usize, Ray, Vec3),
-    rest: &mut Vec<u32>,
-    stats: &mut RenderStats,
-    v: &mut VertexLanes,
-    chunk: &[u32],
-) {
-    v.active = Mask::splat(false);
-    for (lane, &i) in chunk.iter().enumerate() {
-        let (ray, i) = (&rays[i as usize], i as usize);
-        let Some(hit) = hits[i] else { continue };
-        let Some(object) = ctx.fast.object(hit.object) else {
-            continue;
-        };
-        if !set_hit_geometry(v, lane, ctx, &hit, object, true) {
-            continue;
+impl<F: FnMut(usize, Ray, Vec3)> CameraBatch<'_, '_, F> {
+    /// [`shade_camera_hits`] for the samples `chunk` (at most [`LANES`], all
+    /// taken), in the lanes `v`.
+    fn shade_chunk(&mut self, v: &mut VertexLanes, chunk: &[u32]) {
+        let ctx = self.ctx;
+        v.active = Mask::splat(false);
+        for (lane, &i) in chunk.iter().enumerate() {
+            let (ray, i) = (&self.rays[i as usize], i as usize);
+            let Some(hit) = self.hits[i] else { continue };
+            let Some(object) = ctx.fast.object(hit.object) else {
+                continue;
+            };
+            if !set_hit_geometry(v, lane, ctx, &hit, object, true) {
+                continue;
+            }
+            v.active.set(lane, true);
+            v.t.0[lane] = hit.t;
+            v.set_object(lane, hit.object, object, SamplingStrategy::Cosine, true);
+            v.origin.set_lane(lane, ray.origin);
+            v.dir.set_lane(lane, ray.dir);
+            v.time.0[lane] = ray.time;
         }
-        v.active.set(lane, true);
-        v.t.0[lane] = hit.t;
-        v.set_object(lane, hit.object, object, SamplingStrategy::Cosine, true);
-        v.origin.set_lane(lane, ray.origin);
-        v.dir.set_lane(lane, ray.dir);
-        v.time.0[lane] = ray.time;
-    }
-    let s = surface_lanes(v);
-    // `reach`: the back of a triangle (culled, or counted) is the caller's.
-    let shaded = v.active & (s.front_face | v.sphere);
-    for (lane, &i) in chunk.iter().enumerate() {
-        if !shaded.get(lane) {
-            rest.push(i);
+        let s = surface_lanes(v);
+        // `reach`: the back of a triangle (culled, or counted) is the caller's.
+        let shaded = v.active & (s.front_face | v.sphere);
+        for (lane, &i) in chunk.iter().enumerate() {
+            if !shaded.get(lane) {
+                self.rest.push(i);
+            }
         }
-    }
-    let mut light_lanes = LightSampleLanes::empty();
-    let draws = shaded & s.smooth;
-    for light in 0..ctx.lights.len() {
-        if !draws.any() {
-            break;
-        }
-        light_lanes.sampled = Mask::splat(false);
-        let (mut ux, mut uy) = (F32s::splat(0.0), F32s::splat(0.0));
-        for lane in draws.lanes() {
-            let u = rngs[chunk[lane] as usize].next_2d();
-            (ux.0[lane], uy.0[lane]) = (u.x, u.y);
-        }
-        // Sphere lights' cones and mesh lights' triangles lane-wise; every
-        // other light (and the lanes inside a sphere light) by its scalar
-        // `sample_li`.
-        let mut scalar = draws;
-        match ctx.lights.get(light) {
-            Some(Light::Sphere { light: sphere, .. }) => {
-                if let Some((center, radius)) = sphere.world_sphere() {
-                    let cone = sphere_cone_lanes(s.p, ux, uy, center, radius, draws);
-                    light_lanes.wi = cone.wi;
-                    light_lanes.distance = cone.distance;
-                    light_lanes.pdf = cone.pdf;
-                    light_lanes.li = V3s::from_vec3(sphere.radiance);
-                    light_lanes.sampled = cone.ok & Mask::splat(sphere.radiance != Vec3::ZERO);
-                    scalar = draws & cone.inside;
+        let mut light_lanes = kernel::LightLanes::empty();
+        let draws = shaded & s.smooth;
+        for light in 0..ctx.lights.len() {
+            if !draws.any() {
+                break;
+            }
+            light_lanes.sampled = Mask::splat(false);
+            let (mut ux, mut uy) = (F32s::splat(0.0), F32s::splat(0.0));
+            for lane in draws.lanes() {
+                let u = self.rngs[chunk[lane] as usize].next_2d();
+                (ux.0[lane], uy.0[lane]) = (u.x, u.y);
+            }
+            // Sphere lights' cones and mesh lights' triangles lane-wise; every
+            // other light (and the lanes inside a sphere light) by its scalar
+            // `sample_li`.
+            let mut scalar = draws;
+            match ctx.lights.get(light) {
+                Some(Light::Sphere { light: sphere, .. }) => {
+                    if let Some((center, radius)) = sphere.world_sphere() {
+                        let cone = sphere_cone_lanes(s.p, ux, uy, center, radius, draws);
+                        light_lanes.wi = cone.wi;
+                        light_lanes.distance = cone.distance;
+                        light_lanes.pdf = cone.pdf;
+                        light_lanes.li = V3s::from_vec3(sphere.radiance);
+                        light_lanes.sampled = cone.ok & Mask::splat(sphere.radiance != Vec3::ZERO);
+                        scalar = draws & cone.inside;
+                    }
                 }
+                Some(Light::Mesh { light: mesh, .. }) => {
+                    let t = mesh_light_lanes(mesh, s.p, ux, uy, draws);
+                    light_lanes.wi = t.wi;
+                    light_lanes.distance = t.distance;
+                    light_lanes.pdf = t.pdf;
+                    light_lanes.li = V3s::from_vec3(mesh.radiance);
+                    light_lanes.sampled = t.ok & Mask::splat(mesh.radiance != Vec3::ZERO);
+                    scalar = Mask::splat(false);
+                }
+                _ => {}
             }
-            Some(Light::Mesh { light: mesh, .. }) => {
-                let t = mesh_light_lanes(mesh, s.p, ux, uy, draws);
-                light_lanes.wi = t.wi;
-                light_lanes.distance = t.distance;
-                light_lanes.pdf = t.pdf;
-                light_lanes.li = V3s::from_vec3(mesh.radiance);
-                light_lanes.sampled = t.ok & Mask::splat(mesh.radiance != Vec3::ZERO);
-                scalar = Mask::splat(false);
+            for lane in scalar.lanes() {
+                let u = glam::Vec2::new(ux.0[lane], uy.0[lane]);
+                let Some(ls) = ctx.lights.sample_li(light, s.p.lane(lane), u) else {
+                    continue;
+                };
+                if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
+                    continue;
+                }
+                light_lanes.set_sample(lane, &ls);
             }
-            _ => {}
-        }
-        for lane in scalar.lanes() {
-            let u = glam::Vec2::new(ux.0[lane], uy.0[lane]);
-            let Some(ls) = ctx.lights.sample_li(light, s.p.lane(lane), u) else {
-                continue;
-            };
-            if ls.pdf.is_nan() || ls.pdf <= 0.0 || ls.li == Vec3::ZERO {
-                continue;
+            let c = contribution_lanes(v, &s, &light_lanes, ctx);
+            for lane in c.ok.lanes() {
+                let ray = Ray {
+                    origin: c.origin.lane(lane),
+                    dir: c.dir.lane(lane),
+                    t_min: 0.0,
+                    t_max: c.t_max.0[lane],
+                    time: v.time.0[lane],
+                };
+                (self.shadow)(chunk[lane] as usize, ray, c.radiance.lane(lane));
             }
-            light_lanes.sampled.set(lane, true);
-            light_lanes.wi.set_lane(lane, ls.wi);
-            light_lanes.li.set_lane(lane, ls.li);
-            light_lanes.distance.0[lane] = ls.distance;
-            light_lanes.pdf.0[lane] = ls.pdf;
         }
-        let c = contribution_lanes(v, &s, &light_lanes, ctx);
-        for lane in c.ok.lanes() {
-            let ray = Ray {
-                origin: c.origin.lane(lane),
-                dir: c.dir.lane(lane),
-                t_min: 0.0,
-                t_max: c.t_max.0[lane],
-                time: v.time.0[lane],
-            };
-            shadow(chunk[lane] as usize, ray, c.radiance.lane(lane));
-        }
-    }
-    // `local_light`: emission plus the ambient term.
-    for lane in shaded.lanes() {
-        let i = chunk[lane] as usize;
-        let object = &ctx.scene.objects[v.object[lane] as usize];
-        let ambient = ctx
-            .scene
-            .materials
-            .get(object.material as usize)
-            .map_or(Vec3::ZERO, |m| m.ambient);
-        out[i] = object.emission.unwrap_or(Vec3::ZERO) + ctx.scene.ambient_light * ambient;
-        stats.simd_vertices += 1;
-    }
-}
-
-/// One light sample per lane (`sampled`: it is usable).
-struct LightSampleLanes {
-    wi: V3s,
-    li: V3s,
-    distance: F32s,
-    pdf: F32s,
-    sampled: Mask,
-}
-
-impl LightSampleLanes {
-    fn empty() -> Self {
-        LightSampleLanes {
-            wi: V3s::splat(0.0),
-            li: V3s::splat(0.0),
-            distance: F32s::splat(0.0),
-            pdf: F32s::splat(1.0),
-            sampled: Mask::splat(false),
+        // `local_light`: emission plus the ambient term.
+        for lane in shaded.lanes() {
+            let i = chunk[lane] as usize;
+            let object = &ctx.scene.objects[v.object[lane] as usize];
+            let ambient = ctx
+                .scene
+                .materials
+                .get(object.material as usize)
+                .map_or(Vec3::ZERO, |m| m.ambient);
+            self.out[i] = object.emission.unwrap_or(Vec3::ZERO) + ctx.scene.ambient_light * ambient;
+            self.stats.simd_vertices += 1;
         }
     }
 }
@@ -299,7 +278,7 @@ fn surface_lanes(v: &VertexLanes) -> kernel::SurfaceLanes {
 fn contribution_lanes(
     v: &VertexLanes,
     s: &kernel::SurfaceLanes,
-    ls: &LightSampleLanes,
+    ls: &kernel::LightLanes,
     ctx: &RenderContext<'_>,
 ) -> ContributionLanes {
     let eps = ctx.scene.shadow_ray_epsilon;

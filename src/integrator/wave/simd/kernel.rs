@@ -17,7 +17,7 @@ use super::tables::{FastObject, FastScene, FastSpecular};
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::integrator::path::{PathTracer, Roulette};
-use crate::light::{Light, LightSet};
+use crate::light::{Light, LightSample, LightSet};
 use crate::math::lanes::{F32s, LANES, Mask, V3s};
 use crate::math::rng::RngLanes;
 use crate::math::{INV_2PI, INV_PI, PI};
@@ -404,16 +404,41 @@ fn sample_ld<const SPECIAL: bool>(
 }
 
 /// One light sample per lane of `draws`.
-struct LightLanes {
-    wi: V3s,
-    li: V3s,
-    distance: F32s,
-    pdf: F32s,
-    pmf: F32s,
+pub(super) struct LightLanes {
+    pub(super) wi: V3s,
+    pub(super) li: V3s,
+    pub(super) distance: F32s,
+    pub(super) pdf: F32s,
+    pub(super) pmf: F32s,
     /// BSDF sampling could have found the sample (MIS applies).
-    findable: Mask,
+    pub(super) findable: Mask,
     /// Lanes with a sample.
-    sampled: Mask,
+    pub(super) sampled: Mask,
+}
+
+impl LightLanes {
+    /// No lane has a sample.
+    pub(super) fn empty() -> Self {
+        LightLanes {
+            wi: V3s::splat(0.0),
+            li: V3s::splat(0.0),
+            distance: F32s::splat(0.0),
+            pdf: F32s::splat(0.0),
+            pmf: F32s::splat(0.0),
+            findable: Mask::splat(false),
+            sampled: Mask::splat(false),
+        }
+    }
+
+    /// Lane `i` has the scalar sample `ls` (its pmf and `findable` aside).
+    #[inline(always)]
+    pub(super) fn set_sample(&mut self, i: usize, ls: &LightSample) {
+        self.sampled.set(i, true);
+        self.wi.set_lane(i, ls.wi);
+        self.li.set_lane(i, ls.li);
+        self.distance.0[i] = ls.distance;
+        self.pdf.0[i] = ls.pdf;
+    }
 }
 
 /// Picks one light per lane ∝ power (`LightSet::pick`) and samples it:
@@ -430,15 +455,7 @@ fn sample_lights(
     uy: F32s,
     lights: &LightSet,
 ) -> LightLanes {
-    let mut out = LightLanes {
-        wi: V3s::splat(0.0),
-        li: V3s::splat(0.0),
-        distance: F32s::splat(0.0),
-        pdf: F32s::splat(0.0),
-        pmf: F32s::splat(0.0),
-        findable: Mask::splat(false),
-        sampled: Mask::splat(false),
-    };
+    let mut out = LightLanes::empty();
     // The mesh-light lanes' triangles, gathered for the lane-wise part.
     let mut mesh = Mask::splat(false);
     let mut q = [V3s::splat(0.0); 3];
@@ -489,11 +506,7 @@ fn sample_lights(
             else {
                 continue;
             };
-            out.sampled.set(i, true);
-            out.wi.set_lane(i, ls.wi);
-            out.li.set_lane(i, ls.li);
-            out.distance.0[i] = ls.distance;
-            out.pdf.0[i] = ls.pdf;
+            out.set_sample(i, &ls);
             out.findable.set(i, out.findable.get(i) && !ls.delta);
         }
     }
