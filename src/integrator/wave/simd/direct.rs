@@ -3,7 +3,7 @@
 //! specular lobe, so no branches and no absorption follow), the hit point and
 //! normal, one light sample per light and the smooth part's `f·cos θ` are
 //! computed [`LANES`] at a time with the path kernel's steps (`kernel::surface`,
-//! `kernel::eval_cos`, `kernel::spawn_to`).
+//! `kernel::eval_cos`, `kernel::shadow_lanes`).
 //!
 //! The specification is the tracer's own camera vertex (`Whitted::reach`,
 //! then `shade_direct` and `local_light`): the same formulas in the same
@@ -154,22 +154,14 @@ impl<F: FnMut(usize, Ray, Vec3)> CameraBatch<'_, '_, F> {
             match ctx.lights.get(light) {
                 Some(Light::Sphere { light: sphere, .. }) => {
                     if let Some((center, radius)) = sphere.world_sphere() {
-                        let cone = sphere_cone_lanes(s.p, ux, uy, center, radius, draws);
-                        light_lanes.wi = cone.wi;
-                        light_lanes.distance = cone.distance;
-                        light_lanes.pdf = cone.pdf;
-                        light_lanes.li = V3s::from_vec3(sphere.radiance);
-                        light_lanes.sampled = cone.ok & Mask::splat(sphere.radiance != Vec3::ZERO);
-                        scalar = draws & cone.inside;
+                        let (cone, inside) = sphere_cone_lanes(s.p, ux, uy, center, radius, draws);
+                        light_lanes.set_shape(&cone, sphere.radiance);
+                        scalar = inside;
                     }
                 }
                 Some(Light::Mesh { light: mesh, .. }) => {
                     let t = mesh_light_lanes(mesh, s.p, ux, uy, draws);
-                    light_lanes.wi = t.wi;
-                    light_lanes.distance = t.distance;
-                    light_lanes.pdf = t.pdf;
-                    light_lanes.li = V3s::from_vec3(mesh.radiance);
-                    light_lanes.sampled = t.ok & Mask::splat(mesh.radiance != Vec3::ZERO);
+                    light_lanes.set_shape(&t, mesh.radiance);
                     scalar = Mask::splat(false);
                 }
                 _ => {}
@@ -223,7 +215,7 @@ fn sphere_cone_lanes(
     center: Vec3,
     radius: f32,
     draws: Mask,
-) -> kernel::ConeLanes {
+) -> (kernel::ShapeSampleLanes, Mask) {
     kernel::sphere_cone_lanes(p, ux, uy, center, radius, draws)
 }
 
@@ -239,7 +231,7 @@ fn mesh_light_lanes(
     ux: F32s,
     uy: F32s,
     draws: Mask,
-) -> kernel::TriangleSampleLanes {
+) -> kernel::ShapeSampleLanes {
     let (tri, ur) = m.pick_triangle_lanes(ux);
     let mut q = [V3s::splat(0.0); 3];
     let mut qn = V3s::splat(0.0);
@@ -285,15 +277,12 @@ fn contribution_lanes(
     let f = kernel::eval_cos(v, s, ls.wi, &ctx.fast);
     let zero = F32s::splat(0.0);
     let f_zero = f.x.eq(zero) & f.y.eq(zero) & f.z.eq(zero);
-    let at_point = ls.distance.is_finite();
-    let target = s.p + ls.wi.scale(ls.distance);
-    let (to_origin, to_dir, to_t_max) = kernel::spawn_to(s, target, eps);
-    let along_origin = kernel::offset_origin(s, ls.wi, eps);
+    let (origin, dir, t_max) = kernel::shadow_lanes(s, ls.wi, ls.distance, eps);
     let fl = f.mul_elem(ls.li);
     ContributionLanes {
-        origin: at_point.select3(to_origin, along_origin),
-        dir: at_point.select3(to_dir, ls.wi),
-        t_max: at_point.select(to_t_max, F32s::splat(f32::INFINITY)),
+        origin,
+        dir,
+        t_max,
         radiance: V3s {
             x: fl.x / ls.pdf,
             y: fl.y / ls.pdf,

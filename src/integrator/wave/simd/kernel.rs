@@ -384,14 +384,7 @@ fn sample_ld<const SPECIAL: bool>(
     let zero = F32s::splat(0.0);
     let f_zero = f.x.eq(zero) & f.y.eq(zero) & f.z.eq(zero);
     let ok = sampled & !f_zero & pdf.gt(zero) & pmf.gt(zero);
-    // The shadow ray: to the sampled point, or along wi for lights at infinity.
-    let at_point = distance.is_finite();
-    let target = s.p + wi.scale(distance);
-    let (to_origin, to_dir, to_t_max) = spawn_to(s, target, params.eps);
-    let along_origin = offset_origin(s, wi, params.eps);
-    v.shadow_origin = at_point.select3(to_origin, along_origin);
-    v.shadow_dir = at_point.select3(to_dir, wi);
-    v.shadow_t_max = at_point.select(to_t_max, F32s::splat(f32::INFINITY));
+    (v.shadow_origin, v.shadow_dir, v.shadow_t_max) = shadow_lanes(s, wi, distance, params.eps);
     let pl = pmf * pdf;
     // `Bsdf::pdf`: the probability of picking the smooth part times its density.
     let mut bsdf_pdf = bsdf_pdf(v, s, wi, params.fast);
@@ -428,6 +421,17 @@ impl LightLanes {
             findable: Mask::splat(false),
             sampled: Mask::splat(false),
         }
+    }
+
+    /// The lanes of `sample` (a light of radiance `radiance`) replace all
+    /// lanes; a black light gives no sample.
+    #[inline(always)]
+    pub(super) fn set_shape(&mut self, sample: &ShapeSampleLanes, radiance: glam::Vec3) {
+        self.wi = sample.wi;
+        self.distance = sample.distance;
+        self.pdf = sample.pdf;
+        self.li = V3s::from_vec3(radiance);
+        self.sampled = sample.ok & Mask::splat(radiance != glam::Vec3::ZERO);
     }
 
     /// Lane `i` has the scalar sample `ls` (its pmf and `findable` aside).
@@ -492,14 +496,14 @@ fn sample_lights(
             && let Some((center, radius)) = sphere.world_sphere()
         {
             // Seen from outside, a sphere light's cone lane-wise.
-            let cone = sphere_cone_lanes(s.p, ux, uy, center, radius, these);
-            let outside = these & !cone.inside;
+            let (cone, inside) = sphere_cone_lanes(s.p, ux, uy, center, radius, these);
+            let outside = these & !inside;
             out.wi = outside.select3(cone.wi, out.wi);
             out.li = outside.select3(V3s::from_vec3(sphere.radiance), out.li);
             out.distance = outside.select(cone.distance, out.distance);
             out.pdf = outside.select(cone.pdf, out.pdf);
             out.sampled = out.sampled | cone.ok;
-            scalar = cone.inside;
+            scalar = inside;
         }
         for i in scalar.lanes() {
             let Some(ls) = lights.sample_li(light, s.p.lane(i), glam::Vec2::new(ux.0[i], uy.0[i]))
@@ -520,21 +524,21 @@ fn sample_lights(
     out
 }
 
-/// A sphere light's samples from the lanes' points (`SphereLight::sample_sphere`).
-pub(super) struct ConeLanes {
+/// A light's sample per lane, from a point on the light's surface: the
+/// direction, distance and solid-angle pdf from the shading point.
+pub(super) struct ShapeSampleLanes {
     pub(super) wi: V3s,
     pub(super) distance: F32s,
     pub(super) pdf: F32s,
-    /// Lanes with a sample.
+    /// Lanes with a usable sample.
     pub(super) ok: Mask,
-    /// Lanes inside (or on) the sphere, which sample its surface instead.
-    pub(super) inside: Mask,
 }
 
 /// `SphereLight::sample_sphere` for the lanes `draws` at points `p`, outside
 /// the sphere (`center`, `radius`): a direction uniform in the cone that sees
 /// it (`warp::uniform_cone_narrow` in the frame around the centre's
-/// direction) and the distance to its near side.
+/// direction) and the distance to its near side; also the lanes inside (or
+/// on) the sphere, which sample its surface instead.
 #[inline(always)]
 pub(super) fn sphere_cone_lanes(
     p: V3s,
@@ -543,7 +547,7 @@ pub(super) fn sphere_cone_lanes(
     center: glam::Vec3,
     radius: f32,
     draws: Mask,
-) -> ConeLanes {
+) -> (ShapeSampleLanes, Mask) {
     let zero = F32s::splat(0.0);
     let dc = V3s::from_vec3(center) - p;
     let d2 = dc.length_squared();
@@ -564,28 +568,19 @@ pub(super) fn sphere_cone_lanes(
     let sin_t = sin2_t.sqrt();
     let (sin_p, cos_p) = (2.0 * PI * uy).sin_cos();
     let wi = fs.scale(sin_t * cos_p) + ft.scale(sin_t * sin_p) + n.scale(1.0 - a);
-    ConeLanes {
+    let sample = ShapeSampleLanes {
         wi,
         distance: t,
         pdf,
         ok: draws & outside & d2.is_finite() & t.gt(zero) & pdf.is_finite(),
-        inside: draws & !outside,
-    }
-}
-
-/// A sample of a mesh light's triangle per lane (`MeshLight::sample` after
-/// the pick): the direction, distance and solid-angle pdf from `p`.
-pub(super) struct TriangleSampleLanes {
-    pub(super) wi: V3s,
-    pub(super) distance: F32s,
-    pub(super) pdf: F32s,
-    /// Lanes of `lanes` with a usable sample (facing `p` unless two-sided).
-    pub(super) ok: Mask,
+    };
+    (sample, draws & !outside)
 }
 
 /// The point of triangle `q` (winding normal `qn`) at `(ur, uy)`
 /// (`warp::uniform_triangle`, `ur` the pick's remapped sample) seen from
-/// `p`, with the mesh light's `1 / area` and sidedness (`ShapeSample::from_area`).
+/// `p`, with the mesh light's `1 / area` and sidedness (`ShapeSample::from_area`;
+/// `ok` also needs the triangle to face `p` unless two-sided).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn triangle_sample_lanes(
@@ -597,7 +592,7 @@ pub(super) fn triangle_sample_lanes(
     inv_area: F32s,
     two_sided: Mask,
     lanes: Mask,
-) -> TriangleSampleLanes {
+) -> ShapeSampleLanes {
     let su = ur.sqrt();
     let (b1, b2) = (1.0 - su, uy * su);
     let target = q[0].scale(1.0 - b1 - b2) + q[1].scale(b1) + q[2].scale(b2);
@@ -616,7 +611,7 @@ pub(super) fn triangle_sample_lanes(
         & pdf.gt(zero)
         & pdf.is_finite()
         & facing;
-    TriangleSampleLanes {
+    ShapeSampleLanes {
         wi,
         distance: d2 * inv_distance,
         pdf,
@@ -968,16 +963,37 @@ fn normalize_or(v: V3s, fallback: V3s) -> V3s {
 
 /// The surface point offset by `eps` along the normal, to the side `w` points to.
 #[inline(always)]
-pub(super) fn offset_origin(s: &SurfaceLanes, w: V3s, eps: f32) -> V3s {
+fn offset_origin(s: &SurfaceLanes, w: V3s, eps: f32) -> V3s {
     let out = w.dot(s.n).ge(F32s::splat(0.0));
     let e = F32s::splat(eps);
     out.select3(s.p + s.n.scale(e), s.p - s.n.scale(e))
 }
 
+/// The shadow ray of a light sample in direction `wi` at `distance`: to the
+/// sampled point (`spawn_ray_to`), or along `wi` for lights at infinity
+/// (`spawn_ray`); origin, direction and `t_max`.
+#[inline(always)]
+pub(super) fn shadow_lanes(
+    s: &SurfaceLanes,
+    wi: V3s,
+    distance: F32s,
+    eps: f32,
+) -> (V3s, V3s, F32s) {
+    let at_point = distance.is_finite();
+    let target = s.p + wi.scale(distance);
+    let (to_origin, to_dir, to_t_max) = spawn_to(s, target, eps);
+    let along_origin = offset_origin(s, wi, eps);
+    (
+        at_point.select3(to_origin, along_origin),
+        at_point.select3(to_dir, wi),
+        at_point.select(to_t_max, F32s::splat(f32::INFINITY)),
+    )
+}
+
 /// `spawn_ray_to(target)`: origin, unit direction and `t_max` of a ray from
 /// the surface ending `eps` short of `target`.
 #[inline(always)]
-pub(super) fn spawn_to(s: &SurfaceLanes, target: V3s, eps: f32) -> (V3s, V3s, F32s) {
+fn spawn_to(s: &SurfaceLanes, target: V3s, eps: f32) -> (V3s, V3s, F32s) {
     let origin = offset_origin(s, target - s.p, eps);
     let d = target - origin;
     let len2 = d.length_squared();
