@@ -150,13 +150,15 @@ fn flattened_mesh(
 }
 
 impl EmbreeAccel {
-    /// Traces coherent `rays` as closest-hit packets of [`PACKET`] and hands
-    /// each ray's raw hit to `answer` with its slot in `out`.
+    /// Traces `rays` as closest-hit packets of [`PACKET`] (traversed as
+    /// coherent or incoherent rays as `coherent` says) and hands each ray's
+    /// raw hit to `answer` with its slot in `out`.
     #[inline(always)]
     fn in_packets<T>(
         &self,
         rays: &[Ray],
         out: &mut [T],
+        coherent: bool,
         mut answer: impl FnMut(&mut T, Option<RawHit>),
     ) {
         let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
@@ -166,7 +168,8 @@ impl EmbreeAccel {
             for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
                 *q = Self::query(ray);
             }
-            self.scene.intersect16(&queries[..n], &mut raw[..n], true);
+            self.scene
+                .intersect16(&queries[..n], &mut raw[..n], coherent);
             for (slot, &h) in out[..n].iter_mut().zip(&raw[..n]) {
                 answer(slot, h);
             }
@@ -364,17 +367,17 @@ impl Accel for EmbreeAccel {
             .map(|h| self.to_hit(h))
     }
 
-    /// Coherent batches go to Embree as packets of 16 (camera rays: 1.7–3.3×
-    /// the single-ray rate, see `ember bench`); incoherent ones ray by ray
-    /// (packets of unrelated rays measured no faster).
+    /// Every batch goes to Embree as closest-hit packets of [`PACKET`]
+    /// (`rtcIntersect16`), flagged coherent or incoherent as the caller says.
+    /// Measured with `ember bench` (2 threads, Embree 3.13.5, x86-64-v3):
+    /// camera rays 1.7–3.3× the single-ray rate; incoherent rays 1.29× ray by
+    /// ray on the bench box, 1.45× on `veach-ajar`, 1.29× on a 2022 `tt`
+    /// scan scene; the 2018 box and the bench box render 8–10 % faster than
+    /// with incoherent batches traced ray by ray (interleaved pairs).
     fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
-        if !coherent {
-            for (slot, ray) in out.iter_mut().zip(rays) {
-                *slot = self.intersect(ray);
-            }
-            return;
-        }
-        self.in_packets(rays, out, |slot, h| *slot = h.map(|h| self.to_hit(h)));
+        self.in_packets(rays, out, coherent, |slot, h| {
+            *slot = h.map(|h| self.to_hit(h))
+        });
     }
 
     /// Every batch as occlusion packets of [`PACKET`] (`rtcOccluded16`,

@@ -1,7 +1,9 @@
 //! Packet queries: up to [`PACKET`] rays per call through `rtcIntersect16` and
 //! `rtcOccluded16` (present, with the same SoA layout, in Embree 3 and 4; the
-//! call signatures differ as in `query.rs`). Packets pay off for coherent rays
-//! (camera rays of a pixel and its neighbours, shadow rays from their hits).
+//! call signatures differ as in `query.rs`). Packets pay off most for coherent
+//! rays (camera rays of a pixel and its neighbours, shadow rays from their
+//! hits), and on this machine's scenes also for the incoherent rays of a path
+//! wave (see `EmbreeAccel::intersect_batch`).
 //!
 //! # Why occlusion packets never carry the coherent hint
 //!
