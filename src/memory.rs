@@ -23,6 +23,10 @@ pub const BYTES_PER_PIXEL: u64 = 256;
 /// lens and time samples, the ray, its random stream and its radiance.
 pub const BYTES_PER_PIXEL_SAMPLE: u64 = 100;
 
+/// Camera samples a render thread gathers before tracing them, at least
+/// (whole pixels, so a batch holds up to this many plus a pixel's samples).
+pub const BATCH_SAMPLES: u64 = 256;
+
 /// A command that would need more memory than allowed.
 #[derive(Debug, thiserror::Error, PartialEq, Eq)]
 #[error("{what} needs about {} but the memory limit is {} (--max-memory)", format_bytes(*.need), format_bytes(*.limit))]
@@ -36,7 +40,9 @@ pub struct MemoryError {
 /// `threads` threads (saturating, never overflowing).
 pub fn render_bytes(width: u32, height: u32, spp: u32, threads: usize) -> u64 {
     let pixels = width as u64 * height as u64;
-    let per_thread = (spp as u64).saturating_mul(BYTES_PER_PIXEL_SAMPLE);
+    let per_thread = (spp as u64)
+        .saturating_add(BATCH_SAMPLES)
+        .saturating_mul(BYTES_PER_PIXEL_SAMPLE);
     pixels
         .saturating_mul(BYTES_PER_PIXEL)
         .saturating_add(per_thread.saturating_mul(threads.max(1) as u64))

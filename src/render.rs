@@ -315,8 +315,9 @@ impl SampleJob<'_> {
 
 /// Camera samples handed to the integrator at once: whole pixels are gathered
 /// until at least this many rays are pending, so that a pixel's (or a few
-/// neighbouring pixels') rays can be traced as coherent packets.
-const BATCH_RAYS: usize = 64;
+/// neighbouring pixels') rays can be traced as coherent packets, and the path
+/// tracer's waves ([`WAVE`](crate::integrator::wave::WAVE)) run full.
+const BATCH_RAYS: usize = crate::memory::BATCH_SAMPLES as usize;
 
 /// Samples waiting for the integrator: rays, their random streams and film positions.
 #[derive(Default)]

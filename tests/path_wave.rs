@@ -16,7 +16,7 @@ use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams, SamplingStrategy};
 use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::path::{PathOverrides, PathTracer, Roulette};
-use ember::integrator::wave::FastScene;
+use ember::integrator::wave::{FastScene, WAVE};
 use ember::integrator::{Integrator, PathTracingParams, RenderContext, RenderStats};
 use ember::light::LightDesc;
 use ember::material::{Material, MaterialKind};
@@ -175,7 +175,7 @@ fn wave_equals_reference(scene: &Scene, backend: Backend) -> usize {
     // The scalar steps only: the SIMD kernel rounds differently (`simd_*` below).
     let ctx = RenderContext::scalar(scene, accel.as_ref(), &lights);
     // More rays than one wave, and a count that is not a multiple of it.
-    let rays = rays(150);
+    let rays = rays(WAVE + WAVE / 2 + 7);
     let mut lit = 0;
     for (name, t) in variants() {
         let mut rngs: Vec<Rng> = (0..rays.len()).map(|i| Rng::new(9, i as u64)).collect();
