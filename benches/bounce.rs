@@ -1,8 +1,11 @@
 //! Closest-hit queries for path-tracing bounce rays on Embree, query kind
 //! against query kind: single rays (`rtcIntersect1`, incoherent flag) and
 //! 16-ray packets (`rtcIntersect16`) with the incoherent and the coherent
-//! flag. This is the measurement behind the wave's choice of single rays for
-//! its bounce queue (`integrator::wave`).
+//! flag. This is the measurement behind the wave's choice of incoherent
+//! packets for its bounce queue (`EmbreeAccel::intersect_batch`): on 20
+//! December 2026 (2 threads, Embree 3.13.5) they ran 1.15× the single-ray
+//! rate on the bench box and 1.25× on glossy_area_sphere, and the coherent
+//! hint 0.8×. (Earlier runs of the wave had put single rays level with them.)
 //!
 //! Bounce rays leave each camera ray's hit (8 × 8 pixel tiles, as the wave
 //! sees them) in a uniformly random direction on the side of the surface the camera

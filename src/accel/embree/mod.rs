@@ -369,11 +369,12 @@ impl Accel for EmbreeAccel {
 
     /// Every batch goes to Embree as closest-hit packets of [`PACKET`]
     /// (`rtcIntersect16`), flagged coherent or incoherent as the caller says.
-    /// Measured with `ember bench` (2 threads, Embree 3.13.5, x86-64-v3):
-    /// camera rays 1.7–3.3× the single-ray rate; incoherent rays 1.29× ray by
-    /// ray on the bench box, 1.45× on `veach-ajar`, 1.29× on a 2022 `tt`
-    /// scan scene; the 2018 box and the bench box render 8–10 % faster than
-    /// with incoherent batches traced ray by ray (interleaved pairs).
+    /// Measured on Embree 3.13.5, x86-64-v3: camera rays run 1.7–3.3× the
+    /// single-ray rate (`ember bench`); a path's bounce rays 1.15× (bench box)
+    /// and 1.25× (glossy_area_sphere) by `cargo bench --bench bounce`, and
+    /// `ember bench`'s incoherent rays 1.29–1.45× (bench box, `veach-ajar`, a
+    /// 2022 `tt` scan). The 2018 box and the bench box render 8–14 % faster
+    /// on Embree 3 and 4 than with incoherent batches traced ray by ray.
     fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
         self.in_packets(rays, out, coherent, |slot, h| {
             *slot = h.map(|h| self.to_hit(h))
