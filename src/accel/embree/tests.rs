@@ -227,8 +227,14 @@ fn spheres_answer_with_the_analytic_test_bit_for_bit() {
             rays.push(ray((s.center + d * s.radius).into(), (d + Vec3::X).into()));
         }
     }
+    // Packets, coherent and not, call the callbacks 16 lanes at a time
+    // (`sphere::packet_roots`); single rays one at a time.
     let mut packed = vec![None; rays.len()];
     a.intersect_batch(&rays, &mut packed, true);
+    let mut incoherent = vec![None; rays.len()];
+    a.intersect_batch(&rays, &mut incoherent, false);
+    let mut blocked = vec![false; rays.len()];
+    a.occluded_batch(&rays, &mut blocked, false);
     let mut hits = 0;
     for (i, r) in rays.iter().enumerate() {
         let want = spheres
@@ -245,7 +251,13 @@ fn spheres_answer_with_the_analytic_test_bit_for_bit() {
             want,
             "packet, ray {i}"
         );
+        assert_eq!(
+            incoherent[i].map(|h| (h.t, h.object as usize)),
+            want,
+            "incoherent packet, ray {i}"
+        );
         assert_eq!(a.occluded(r), want.is_some(), "occluded, ray {i}");
+        assert_eq!(blocked[i], want.is_some(), "occlusion packet, ray {i}");
         hits += want.is_some() as usize;
     }
     assert!(
