@@ -39,9 +39,10 @@ use shadow::ShadowQueue;
 
 /// Paths traced together, at most: large enough that most steps fill whole
 /// packets and kernel calls (100 spp pixels traced as one wave rather than
-/// 64 + 36 paths render the 2018 box 7–12 % faster), small enough to live on
-/// the stack (55 KiB for the paths, their rays, hits and shadow queue; 16 KiB
-/// more in the back-face pass). Path indices are `u8`.
+/// 64 + 36 paths render the 2018 box 7–12 % faster), and still small: 59 KiB
+/// a thread for the paths, their rays, hits, queues and kernel lanes (kept
+/// from wave to wave), 16 KiB more on the stack in the back-face pass. Path
+/// indices are `u8`.
 pub const WAVE: usize = 256;
 const _: () = assert!(WAVE <= 256);
 
@@ -58,13 +59,82 @@ pub fn trace(
 ) {
     let n = rays.len().min(rngs.len()).min(out.len());
     let size = wave_size(n);
-    let mut scratch = simd::Scratch::new();
-    for ((rays, rngs), out) in rays[..n]
-        .chunks(size)
-        .zip(rngs[..n].chunks_mut(size))
-        .zip(out[..n].chunks_mut(size))
-    {
-        Wave::new(rays).run(tracer, ctx, rngs, stats, out, &mut scratch);
+    WaveScratch::with(|WaveScratch { wave, step }| {
+        for ((rays, rngs), out) in rays[..n]
+            .chunks(size)
+            .zip(rngs[..n].chunks_mut(size))
+            .zip(out[..n].chunks_mut(size))
+        {
+            wave.start(rays);
+            wave.run(tracer, ctx, rngs, stats, out, step);
+        }
+    });
+}
+
+/// A thread's wave and step queues, kept from one wave to the next: building
+/// them afresh for every wave (tens of kilobytes zeroed, then moved) cost
+/// 2.4 % of the bench box's instructions (callgrind, ¼ scale, 8 spp). Nothing of one wave reaches the next: a wave's
+/// [`start`](Wave::start) sets every path it uses, and each step writes its
+/// queues before it reads them.
+struct WaveScratch {
+    wave: Wave,
+    step: StepScratch,
+}
+
+/// The queues of one step of a wave.
+struct StepScratch {
+    rays: [Ray; WAVE],
+    hits: [Option<Hit>; WAVE],
+    shadow: ShadowQueue,
+    /// Hits for the SIMD kernel: plain meshes, then spheres and specular objects.
+    candidates: Vec<(u8, u8)>,
+    special: Vec<(u8, u8)>,
+    /// Lanes the kernel handed back to the scalar steps.
+    bailed: Vec<(u8, u8)>,
+    simd: simd::Scratch,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Option<Box<WaveScratch>>> =
+        const { std::cell::RefCell::new(None) };
+}
+
+impl WaveScratch {
+    fn new() -> Box<Self> {
+        Box::new(WaveScratch {
+            wave: Wave {
+                paths: [PathState::default(); WAVE],
+                len: 0,
+                live: [0; WAVE],
+                live_count: 0,
+            },
+            step: StepScratch {
+                rays: [Ray::new(Vec3::ZERO, Vec3::Z); WAVE],
+                hits: [None; WAVE],
+                shadow: ShadowQueue::default(),
+                candidates: Vec::with_capacity(WAVE),
+                special: Vec::with_capacity(WAVE),
+                bailed: Vec::with_capacity(WAVE),
+                simd: simd::Scratch::new(),
+            },
+        })
+    }
+
+    /// Runs `f` on this thread's scratch, or on a fresh one should the
+    /// thread's be in use already (a trace started from inside another, which
+    /// Ember never does) or gone (the thread is exiting).
+    fn with<R>(f: impl FnOnce(&mut WaveScratch) -> R) -> R {
+        let mut f = Some(f);
+        let reused = SCRATCH.try_with(|cell| {
+            cell.try_borrow_mut().ok().map(|mut slot| {
+                let scratch = slot.get_or_insert_with(WaveScratch::new);
+                (f.take().expect("runs once"))(scratch)
+            })
+        });
+        match reused {
+            Ok(Some(r)) => r,
+            _ => (f.take().expect("not run yet"))(&mut WaveScratch::new()),
+        }
     }
 }
 
@@ -87,39 +157,38 @@ struct Wave {
 }
 
 impl Wave {
-    /// A wave starting the camera rays `rays` (at most [`WAVE`] are used).
-    fn new(rays: &[Ray]) -> Self {
+    /// Starts the camera rays `rays` (at most [`WAVE`] are used) as the
+    /// wave's paths, all alive.
+    fn start(&mut self, rays: &[Ray]) {
         let len = rays.len().min(WAVE);
-        let mut wave = Wave {
-            paths: [PathState::default(); WAVE],
-            len,
-            live: [0; WAVE],
-            live_count: len,
-        };
+        self.len = len;
+        self.live_count = len;
         for (i, ray) in rays[..len].iter().enumerate() {
-            wave.paths[i] = PathState::new(*ray);
-            wave.live[i] = i as u8;
+            self.paths[i] = PathState::new(*ray);
+            self.live[i] = i as u8;
         }
-        wave
     }
 
     /// Steps the wave until every path has ended; writes path `i`'s estimate to `out[i]`.
     fn run(
-        mut self,
+        &mut self,
         tracer: &PathTracer,
         ctx: &RenderContext<'_>,
         rngs: &mut [Rng],
         stats: &mut RenderStats,
         out: &mut [Vec3],
-        scratch: &mut simd::Scratch,
+        queues: &mut StepScratch,
     ) {
-        let mut rays = [Ray::new(Vec3::ZERO, Vec3::Z); WAVE];
-        let mut hits: [Option<Hit>; WAVE] = [None; WAVE];
-        let mut shadow = ShadowQueue::default();
+        let StepScratch {
+            rays,
+            hits,
+            shadow,
+            candidates,
+            special,
+            bailed,
+            simd: scratch,
+        } = queues;
         let simd_on = !ctx.fast.is_empty();
-        let mut candidates: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
-        let mut special: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
-        let mut bailed: Vec<(u8, u8)> = Vec::with_capacity(WAVE);
         let mut step = 0u32;
         while self.live_count > 0 {
             let live = &self.live[..self.live_count];
@@ -132,7 +201,7 @@ impl Wave {
                 .intersect_batch(&rays[..live.len()], &mut hits[..live.len()], coherent);
             // Camera rays through culled back faces go on now, as batches of
             // their own; a path that passed too many ends unshaded.
-            cull::pass_back_faces(ctx, &mut self.paths, live, &mut hits, stats, coherent);
+            cull::pass_back_faces(ctx, &mut self.paths, live, hits, stats, coherent);
             shadow.clear();
             // Hits the SIMD kernel shades go to it, the rest (and the lanes it
             // hands back) to the scalar steps; each path is shaded once.
@@ -160,30 +229,30 @@ impl Wave {
                 } else {
                     let i = i as usize;
                     let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
-                    vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
+                    vertex(tracer, ctx, path, hits[k], i, rng, shadow, stats);
                 }
             }
             let first_special = candidates.len();
-            candidates.extend_from_slice(&special);
+            candidates.extend_from_slice(special);
             if !candidates.is_empty() {
                 simd::shade(
                     tracer,
                     ctx,
                     &mut self.paths,
                     rngs,
-                    &hits,
-                    &candidates,
+                    &hits[..],
+                    candidates,
                     first_special,
-                    &mut shadow,
-                    &mut bailed,
+                    shadow,
+                    bailed,
                     scratch,
                 );
                 stats.simd_vertices += (candidates.len() - bailed.len()) as u64;
             }
-            for &(i, k) in &bailed {
+            for &(i, k) in bailed.iter() {
                 let (i, k) = (i as usize, k as usize);
                 let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
-                vertex(tracer, ctx, path, hits[k], i, rng, &mut shadow, stats);
+                vertex(tracer, ctx, path, hits[k], i, rng, shadow, stats);
             }
             // Shadow rays from camera-ray hits of neighbouring samples are coherent.
             shadow.resolve(ctx, &mut self.paths, stats, coherent);
@@ -253,12 +322,8 @@ mod tests {
     use crate::math::lanes::LANES;
 
     #[test]
-    fn a_wave_and_its_queues_fit_a_thread_stack() {
-        let bytes = std::mem::size_of::<super::Wave>()
-            + std::mem::size_of::<super::ShadowQueue>()
-            + WAVE
-                * (std::mem::size_of::<crate::geometry::Ray>()
-                    + std::mem::size_of::<Option<crate::accel::Hit>>());
+    fn a_threads_wave_and_queues_stay_small() {
+        let bytes = std::mem::size_of::<super::WaveScratch>();
         assert!(bytes < 1 << 17, "{bytes} bytes");
     }
 
