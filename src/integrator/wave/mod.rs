@@ -73,9 +73,9 @@ pub fn trace(
 
 /// A thread's wave and step queues, kept from one wave to the next: building
 /// them afresh for every wave (tens of kilobytes zeroed, then moved) cost
-/// 2.4 % of the bench box's instructions (callgrind, ¼ scale, 8 spp). Nothing of one wave reaches the next: a wave's
-/// [`start`](Wave::start) sets every path it uses, and each step writes its
-/// queues before it reads them.
+/// 2.4 % of the bench box's instructions (callgrind, ¼ scale, 8 spp).
+/// Nothing of one wave reaches the next: a wave's [`start`](Wave::start) sets
+/// every path it uses, and each step writes its queues before it reads them.
 struct WaveScratch {
     wave: Wave,
     step: StepScratch,
