@@ -273,7 +273,7 @@ pub fn main() -> i32 {
 }
 
 /// Runs the x86-64-v3 build beside this binary in this process's place when
-/// [`isa::choose`] says so (see [`crate::isa`]); returns only when this build
+/// [`crate::isa::choose`] says so (see [`crate::isa`]); returns only when this build
 /// renders: by choice, or because the variant could not be started (a warning
 /// says why).
 fn run_fastest_build() {

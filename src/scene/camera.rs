@@ -354,7 +354,7 @@ fn read_gamma(ctx: &Ctx<'_>, g: &Node) -> Result<Gamma> {
 }
 
 /// The 2018 scene-level `<Integrator>` and its `<IntegratorParams>`. The 2018
-/// path tracer "first run[s] the direct illumination computation" at every
+/// path tracer "first run\[s\] the direct illumination computation" at every
 /// vertex and then follows one random ray (the seed's post for
 /// `cornellbox_path_*_100`), so next-event estimation (with MIS) is always on,
 /// whatever the parameter list names; `ImportanceSampling` still picks cosine

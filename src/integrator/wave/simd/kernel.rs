@@ -1,6 +1,6 @@
 //! The SIMD vertex kernel: one turn of the path tracer's loop for [`LANES`]
 //! paths at once, over structure-of-arrays lanes, for hits on the objects
-//! [`FastScene`](super::tables::FastScene) admits.
+//! [`FastScene`] admits.
 //!
 //! Each step below is the scalar step of the same name in `integrator::path`
 //! (`reach_surface`, `on_emitter_hit`, `sample_ld`, `roulette`,
