@@ -54,33 +54,34 @@ const GEOM_ID: usize = 6;
 const INST_ID: usize = 7;
 const LEVELS: usize = ffi::RTC_MAX_INSTANCE_LEVEL_COUNT as usize;
 
-/// The lane-`i` ray of an SoA block of `n` lanes at `words`, and its nearest
-/// root on `data`'s sphere within `[tnear, tfar]`.
+/// The lane-`i` ray of an SoA block of `n` lanes at `words`.
 ///
 /// # Safety
 /// `words` points to a live Embree ray block of `n ≥ i + 1` lanes (at least
 /// the 12 ray words of each).
 #[inline(always)]
-unsafe fn lane_hit(
-    words: *const f32,
-    n: usize,
-    i: usize,
-    data: &SphereData,
-) -> Option<(f32, Vec3)> {
+unsafe fn lane_ray(words: *const f32, n: usize, i: usize) -> Ray {
     // SAFETY: the caller's contract: word `f·n + i` for `f < 12` is in the block.
     let w = |f: usize| unsafe { *words.add(f * n + i) };
-    let origin = Vec3::new(w(ORG), w(ORG + 1), w(ORG + 2));
-    let dir = Vec3::new(w(DIR), w(DIR + 1), w(DIR + 2));
-    let (tnear, tfar) = (w(TNEAR), w(TFAR));
-    let ray = Ray {
-        origin,
-        dir,
-        t_min: tnear,
-        t_max: tfar,
+    Ray {
+        origin: Vec3::new(w(ORG), w(ORG + 1), w(ORG + 2)),
+        dir: Vec3::new(w(DIR), w(DIR + 1), w(DIR + 2)),
+        t_min: w(TNEAR),
+        t_max: w(TFAR),
         time: 0.0,
-    };
-    let t = intersect_sphere(&ray, &data.sphere, tfar)?;
-    Some((t, origin + dir * t - data.sphere.center))
+    }
+}
+
+/// The nearest root of lane `i`'s ray on `data`'s sphere within
+/// `[tnear, tfar]`.
+///
+/// # Safety
+/// As for [`lane_ray`].
+#[inline(always)]
+unsafe fn lane_root(words: *const f32, n: usize, i: usize, data: &SphereData) -> Option<f32> {
+    // SAFETY: the caller's contract, passed on.
+    let ray = unsafe { lane_ray(words, n, i) };
+    intersect_sphere(&ray, &data.sphere, ray.t_max)
 }
 
 /// The rays of a 16-lane SoA block at `words` against `data`'s sphere, all
@@ -176,27 +177,16 @@ pub(super) unsafe extern "C" fn intersect(args: *const ffi::RTCIntersectFunction
         // Packets: every lane's root at once, then only the hit lanes written.
         let packet = (n == LANES).then(|| packet_roots(words, args.valid, data));
         for i in 0..n {
-            let (t, ng) = match &packet {
-                Some((hit, t)) => {
-                    if !hit.get(i) {
-                        continue;
-                    }
-                    let t = t.0[i];
-                    let w = |f: usize| *words.add(f * n + i);
-                    let origin = Vec3::new(w(ORG), w(ORG + 1), w(ORG + 2));
-                    let dir = Vec3::new(w(DIR), w(DIR + 1), w(DIR + 2));
-                    (t, origin + dir * t - data.sphere.center)
-                }
-                None => {
-                    if *args.valid.add(i) == 0 {
-                        continue;
-                    }
-                    let Some(found) = lane_hit(words, n, i, data) else {
-                        continue;
-                    };
-                    found
-                }
+            let root = match &packet {
+                Some((hit, t)) => hit.get(i).then(|| t.0[i]),
+                None if *args.valid.add(i) != 0 => lane_root(words, n, i, data),
+                None => None,
             };
+            let Some(t) = root else {
+                continue;
+            };
+            let ray = lane_ray(words, n, i);
+            let ng = ray.origin + ray.dir * t - data.sphere.center;
             *words.add(TFAR * n + i) = t;
             let hit = words.add(RAY_WORDS * n);
             let hit_u32 = hit.cast::<u32>();
@@ -231,7 +221,7 @@ pub(super) unsafe extern "C" fn occluded(args: *const ffi::RTCOccludedFunctionNA
             return;
         }
         for i in 0..n {
-            if *args.valid.add(i) != 0 && lane_hit(words, n, i, data).is_some() {
+            if *args.valid.add(i) != 0 && lane_root(words, n, i, data).is_some() {
                 *words.add(TFAR * n + i) = f32::NEG_INFINITY;
             }
         }
