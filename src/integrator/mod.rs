@@ -34,6 +34,7 @@ pub mod backface_probe;
 pub mod debug;
 pub mod path;
 pub mod rays;
+mod scratch;
 pub mod surface;
 pub mod wave;
 pub mod whitted;

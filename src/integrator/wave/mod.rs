@@ -120,21 +120,12 @@ impl WaveScratch {
         })
     }
 
-    /// Runs `f` on this thread's scratch, or on a fresh one should the
-    /// thread's be in use already (a trace started from inside another, which
-    /// Ember never does) or gone (the thread is exiting).
+    /// Runs `f` on this thread's scratch (`with_thread_scratch`), made on
+    /// first use.
     fn with<R>(f: impl FnOnce(&mut WaveScratch) -> R) -> R {
-        let mut f = Some(f);
-        let reused = SCRATCH.try_with(|cell| {
-            cell.try_borrow_mut().ok().map(|mut slot| {
-                let scratch = slot.get_or_insert_with(WaveScratch::new);
-                (f.take().expect("runs once"))(scratch)
-            })
-        });
-        match reused {
-            Ok(Some(r)) => r,
-            _ => (f.take().expect("not run yet"))(&mut WaveScratch::new()),
-        }
+        crate::integrator::scratch::with_thread_scratch(&SCRATCH, |slot| {
+            f(slot.get_or_insert_with(WaveScratch::new))
+        })
     }
 }
 

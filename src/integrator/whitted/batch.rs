@@ -270,20 +270,9 @@ impl BatchScratch {
         }
     }
 
-    /// Runs `f` on this thread's scratch, or on a fresh one should the
-    /// thread's be in use already (a batch started from inside another, which
-    /// Ember never does) or gone (the thread is exiting).
+    /// Runs `f` on this thread's scratch (`with_thread_scratch`).
     pub(super) fn with<R>(f: impl FnOnce(&mut BatchScratch) -> R) -> R {
-        let mut f = Some(f);
-        let reused = SCRATCH.try_with(|cell| {
-            cell.try_borrow_mut()
-                .ok()
-                .map(|mut scratch| (f.take().expect("runs once"))(&mut scratch))
-        });
-        match reused {
-            Ok(Some(r)) => r,
-            _ => (f.take().expect("not run yet"))(&mut BatchScratch::default()),
-        }
+        crate::integrator::scratch::with_thread_scratch(&SCRATCH, f)
     }
 }
 
