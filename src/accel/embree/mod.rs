@@ -161,18 +161,13 @@ impl EmbreeAccel {
         coherent: bool,
         mut answer: impl FnMut(&mut T, Option<RawHit>),
     ) {
-        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
-        let mut raw = [None; PACKET];
+        let mut packet = packet::Packet::new();
         for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
             let n = rays.len().min(out.len());
-            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
-                *q = Self::query(ray);
-            }
-            self.scene
-                .intersect16(&queries[..n], &mut raw[..n], coherent);
-            for (slot, &h) in out[..n].iter_mut().zip(&raw[..n]) {
-                answer(slot, h);
-            }
+            let query = |i: usize| Self::query(&rays[i]);
+            packet.intersect(&self.scene, n, query, coherent, |i, h| {
+                answer(&mut out[i], h)
+            });
         }
     }
 
@@ -388,13 +383,11 @@ impl Accel for EmbreeAccel {
     /// single-ray rate for coherent and for incoherent shadow rays, and
     /// 1.3–2.6× the closest-hit packets that stood in for them before.
     fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], _coherent: bool) {
-        let mut queries = [RayQuery::new([0.0; 3], [0.0; 3], 0.0, 0.0, 0.0); PACKET];
+        let mut packet = packet::Packet::new();
         for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
             let n = rays.len().min(out.len());
-            for (q, ray) in queries.iter_mut().zip(&rays[..n]) {
-                *q = Self::query(ray);
-            }
-            self.scene.occluded16(&queries[..n], &mut out[..n]);
+            let query = |i: usize| Self::query(&rays[i]);
+            packet.occluded(&self.scene, n, query, |i, o| out[i] = o);
         }
     }
 

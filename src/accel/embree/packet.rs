@@ -88,14 +88,103 @@ pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
     }
 }
 
-/// Active lanes: the rays Embree accepts (the others are reported as misses /
-/// unoccluded, as the single-ray queries do).
-fn valid_lanes(rays: &[RayQuery]) -> Valid {
-    let mut v = Valid::NONE;
-    for (lane, q) in v.0.iter_mut().zip(rays) {
-        *lane = if q.is_valid() { -1 } else { 0 };
+/// One packet's buffers, reused from packet to packet of a batch. Zeroed when
+/// made; from then on each lane holds zeros or a ray some call accepted
+/// (finite, with whatever Embree wrote back), never NaN, and only the lanes in
+/// use are refilled: zeroing the 1.4 KiB slot for every packet, with the rays
+/// first copied into an array of [`RayQuery`]s and the hits out of one, cost
+/// 2–3 % of the bench box's instructions (callgrind).
+pub(super) struct Packet {
+    slot: RayHit16Slot,
+    valid: Valid,
+}
+
+impl Packet {
+    /// An all-zero packet, no lane active.
+    pub(super) fn new() -> Self {
+        Packet {
+            slot: RayHit16Slot::default(),
+            valid: Valid::NONE,
+        }
     }
-    v
+
+    /// Makes lanes `0..n` (at most [`PACKET`]) the rays `query(i)` that Embree
+    /// accepts, active; every other lane inactive. The others are reported as
+    /// misses / unoccluded, as the single-ray queries do.
+    #[inline(always)]
+    fn load(&mut self, n: usize, query: impl Fn(usize) -> RayQuery) {
+        for i in 0..PACKET {
+            let active = i < n && {
+                let q = query(i);
+                let ok = q.is_valid();
+                if ok {
+                    set_lane(&mut self.slot.rh, i, &q);
+                }
+                ok
+            };
+            self.valid.0[i] = if active { -1 } else { 0 };
+        }
+    }
+
+    /// Closest hits of the rays `query(i)`, `i < n` (at most [`PACKET`]), as
+    /// one `rtcIntersect16`: `answer(i, hit)` for each.
+    #[inline(always)]
+    pub(super) fn intersect(
+        &mut self,
+        scene: &Scene,
+        n: usize,
+        query: impl Fn(usize) -> RayQuery,
+        coherent: bool,
+        mut answer: impl FnMut(usize, Option<RawHit>),
+    ) {
+        let n = n.min(PACKET);
+        self.load(n, query);
+        // SAFETY: `slot` is a RayHit16Slot; every active lane holds a ray that
+        // passes Embree's `ray.valid()` with geomID/instID invalid, inactive
+        // lanes hold finite values (see `Packet`) and are ignored.
+        unsafe { raw_intersect16(scene, &self.valid, self.slot.as_mut_ptr(), coherent) };
+        let rh = &self.slot.rh;
+        for i in 0..n {
+            let hit = self.valid.0[i] != 0 && rh.hit.geomID[i] != ffi::RTC_INVALID_GEOMETRY_ID;
+            answer(
+                i,
+                hit.then(|| RawHit {
+                    t: rh.ray.tfar[i],
+                    u: rh.hit.u[i],
+                    v: rh.hit.v[i],
+                    prim_id: rh.hit.primID[i],
+                    geom_id: rh.hit.geomID[i],
+                    inst_id: rh.hit.instID[0][i],
+                }),
+            );
+        }
+    }
+
+    /// Occlusion of the rays `query(i)`, `i < n` (at most [`PACKET`]), as one
+    /// `rtcOccluded16`: `answer(i, occluded)` for each. Rays Embree would
+    /// reject are unoccluded, as in [`query::occluded1`](super::query::occluded1).
+    /// Always traversed as incoherent rays (see the module docs for why).
+    #[inline(always)]
+    pub(super) fn occluded(
+        &mut self,
+        scene: &Scene,
+        n: usize,
+        query: impl Fn(usize) -> RayQuery,
+        mut answer: impl FnMut(usize, bool),
+    ) {
+        let n = n.min(PACKET);
+        self.load(n, query);
+        // SAFETY: `slot` is a RayHit16Slot (64-byte aligned) whose first
+        // member, `rh.ray`, is the RTCRay16 at the slot's address; every active
+        // lane holds a ray that passes Embree's `ray.valid()`, inactive lanes
+        // hold finite values and are ignored. Occlusion writes only `tfar`.
+        unsafe { raw_occluded16(scene, &self.valid, self.slot.as_mut_ptr().cast(), false) };
+        let ray = &self.slot.rh.ray;
+        for i in 0..n {
+            // Embree marks an occluded lane with tfar = -inf.
+            answer(i, self.valid.0[i] != 0 && ray.tfar[i] == f32::NEG_INFINITY);
+        }
+    }
 }
 
 /// Closest hits of `rays` (at most [`PACKET`]) into `out[..rays.len()]`.
@@ -105,32 +194,8 @@ pub(super) fn intersect16(
     out: &mut [Option<RawHit>],
     coherent: bool,
 ) {
-    let n = rays.len().min(PACKET).min(out.len());
-    let valid = valid_lanes(&rays[..n]);
-    let mut slot = RayHit16Slot::default();
-    let rh = &mut slot.rh;
-    for (i, q) in rays[..n].iter().enumerate() {
-        // Inactive lanes keep the zeroed default: no NaN ever reaches Embree's SIMD code.
-        if valid.0[i] != 0 {
-            set_lane(rh, i, q);
-        }
-    }
-    // SAFETY: `slot` is a RayHit16Slot; every active lane holds a ray that
-    // passes Embree's `ray.valid()` with geomID/instID invalid, inactive lanes
-    // are zeroed and ignored.
-    unsafe { raw_intersect16(scene, &valid, slot.as_mut_ptr(), coherent) };
-    let rh = &slot.rh;
-    for (i, out) in out[..n].iter_mut().enumerate() {
-        *out =
-            (valid.0[i] != 0 && rh.hit.geomID[i] != ffi::RTC_INVALID_GEOMETRY_ID).then(|| RawHit {
-                t: rh.ray.tfar[i],
-                u: rh.hit.u[i],
-                v: rh.hit.v[i],
-                prim_id: rh.hit.primID[i],
-                geom_id: rh.hit.geomID[i],
-                inst_id: rh.hit.instID[0][i],
-            });
-    }
+    let n = rays.len().min(out.len());
+    Packet::new().intersect(scene, n, |i| rays[i], coherent, |i, h| out[i] = h);
 }
 
 /// `rtcIntersect16` on `rh` for the lanes `valid` marks.
@@ -173,30 +238,10 @@ pub(super) unsafe fn raw_intersect16(
 }
 
 /// Occlusion of `rays` (at most [`PACKET`]) into `out[..rays.len()]`, as one
-/// `rtcOccluded16`. Rays Embree would reject are unoccluded, as in
-/// [`query::occluded1`](super::query::occluded1). Always traversed as
-/// incoherent rays (see the module docs for why `coherent` is not passed on).
+/// `rtcOccluded16` ([`Packet::occluded`]).
 pub(super) fn occluded16(scene: &Scene, rays: &[RayQuery], out: &mut [bool]) {
-    let n = rays.len().min(PACKET).min(out.len());
-    let valid = valid_lanes(&rays[..n]);
-    let mut slot = RayHit16Slot::default();
-    let rh = &mut slot.rh;
-    for (i, q) in rays[..n].iter().enumerate() {
-        // Inactive lanes keep the zeroed default, as in `intersect16`.
-        if valid.0[i] != 0 {
-            set_lane(rh, i, q);
-        }
-    }
-    // SAFETY: `slot` is a RayHit16Slot (64-byte aligned) whose first member,
-    // `rh.ray`, is the RTCRay16 at the slot's address; every active lane holds
-    // a ray that passes Embree's `ray.valid()`, inactive lanes are zeroed and
-    // ignored. Occlusion writes only `tfar`.
-    unsafe { raw_occluded16(scene, &valid, slot.as_mut_ptr().cast(), false) };
-    let ray = &slot.rh.ray;
-    for (i, out) in out[..n].iter_mut().enumerate() {
-        // Embree marks an occluded lane with tfar = -inf.
-        *out = valid.0[i] != 0 && ray.tfar[i] == f32::NEG_INFINITY;
-    }
+    let n = rays.len().min(out.len());
+    Packet::new().occluded(scene, n, |i| rays[i], |i, o| out[i] = o);
 }
 
 /// `rtcOccluded16` on `ray` for the lanes `valid` marks, with the coherent
