@@ -36,6 +36,7 @@ use crate::geometry::Ray;
 use crate::math::Rng;
 use glam::Vec3;
 use shadow::ShadowQueue;
+use simd::FastKind;
 
 /// Paths traced together, at most: large enough that most steps fill whole
 /// packets and kernel calls (100 spp pixels traced as one wave rather than
@@ -203,24 +204,21 @@ impl Wave {
                 if !self.paths[i as usize].alive {
                     continue;
                 }
-                let fast = if simd_on {
-                    hits[k].and_then(|h| ctx.fast.object(h.object))
-                } else {
-                    None
+                let kind = match hits[k] {
+                    Some(h) if simd_on => ctx.fast.kind(h.object),
+                    _ => FastKind::Scalar,
                 };
-                if let Some(object) = fast {
-                    // Spheres and specular lobes queue after the plain
-                    // meshes, so that few kernel calls hold both kinds and
-                    // pay for both kinds' steps.
-                    if object.is_special() {
-                        special.push((i, k as u8));
-                    } else {
-                        candidates.push((i, k as u8));
+                // Spheres and specular lobes queue after the plain meshes, so
+                // that few kernel calls hold both kinds and pay for both
+                // kinds' steps.
+                match kind {
+                    FastKind::Plain => candidates.push((i, k as u8)),
+                    FastKind::Special => special.push((i, k as u8)),
+                    FastKind::Scalar => {
+                        let i = i as usize;
+                        let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
+                        vertex(tracer, ctx, path, hits[k], i, rng, shadow, stats);
                     }
-                } else {
-                    let i = i as usize;
-                    let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
-                    vertex(tracer, ctx, path, hits[k], i, rng, shadow, stats);
                 }
             }
             let first_special = candidates.len();

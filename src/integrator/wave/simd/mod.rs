@@ -12,6 +12,7 @@ pub mod direct;
 mod kernel;
 mod tables;
 
+pub(super) use tables::FastKind;
 pub use tables::FastScene;
 
 use super::WAVE;

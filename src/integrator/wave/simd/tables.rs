@@ -119,10 +119,24 @@ impl FastObject {
     }
 }
 
+/// How the wave routes a hit on an object: to the scalar steps, or to the
+/// kernel as a plain mesh or as a special object
+/// ([`FastObject::is_special`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FastKind {
+    Scalar,
+    Plain,
+    Special,
+}
+
 /// Per scene object: `Some` where the kernel shades its hits.
 #[derive(Clone, Debug, Default)]
 pub struct FastScene {
     objects: Vec<Option<FastObject>>,
+    /// Each object's [`FastKind`], one byte apiece: the wave sorts every hit
+    /// by it, and reading it from the 240-byte objects cost 3 % of the bench
+    /// box's time (interleaved pairs, 1 thread).
+    kinds: Vec<FastKind>,
     /// World-space corners of the meshes' triangles, as the gather uses them
     /// (moved by the object's transform, two swapped where it mirrors).
     corners: Vec<[Vec3; 3]>,
@@ -146,8 +160,20 @@ impl FastScene {
                 store_corners(scene, &mut object.shape, &mut corners, budget);
                 Some(object)
             })
+            .collect::<Vec<_>>();
+        let kinds = objects
+            .iter()
+            .map(|o| match o {
+                None => FastKind::Scalar,
+                Some(o) if o.is_special() => FastKind::Special,
+                Some(_) => FastKind::Plain,
+            })
             .collect();
-        FastScene { objects, corners }
+        FastScene {
+            objects,
+            kinds,
+            corners,
+        }
     }
 
     /// At most the bytes [`new`](Self::new) allocates for `scene`: its
@@ -171,6 +197,17 @@ impl FastScene {
     /// Triangles whose corners are stored.
     pub fn stored_triangles(&self) -> usize {
         self.corners.len()
+    }
+
+    /// Where hits on object `object` go ([`FastKind::Scalar`] for an id out
+    /// of range): the same answer as [`object`](Self::object) and
+    /// [`FastObject::is_special`].
+    #[inline]
+    pub fn kind(&self, object: u32) -> FastKind {
+        self.kinds
+            .get(object as usize)
+            .copied()
+            .unwrap_or(FastKind::Scalar)
     }
 
     /// Object `object` if the kernel shades it.
