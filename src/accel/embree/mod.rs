@@ -150,27 +150,6 @@ fn flattened_mesh(
 }
 
 impl EmbreeAccel {
-    /// Traces `rays` as closest-hit packets of [`PACKET`] (traversed as
-    /// coherent or incoherent rays as `coherent` says) and hands each ray's
-    /// raw hit to `answer` with its slot in `out`.
-    #[inline(always)]
-    fn in_packets<T>(
-        &self,
-        rays: &[Ray],
-        out: &mut [T],
-        coherent: bool,
-        mut answer: impl FnMut(&mut T, Option<RawHit>),
-    ) {
-        let mut packet = packet::Packet::new();
-        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
-            let n = rays.len().min(out.len());
-            let query = |i: usize| Self::query(&rays[i]);
-            packet.intersect(&self.scene, n, query, coherent, |i, h| {
-                answer(&mut out[i], h)
-            });
-        }
-    }
-
     /// Builds on a new device with Embree's default configuration.
     /// `traversal` chooses the scene flags: [`Traversal::Robust`] sets
     /// `RTC_SCENE_FLAG_ROBUST` (watertight triangle tests, conservative box
@@ -370,10 +349,16 @@ impl Accel for EmbreeAccel {
     /// `ember bench`'s incoherent rays 1.29–1.45× (bench box, `veach-ajar`, a
     /// 2022 `tt` scan). The 2018 box and the bench box render 8–14 % faster
     /// on Embree 3 and 4 than with incoherent batches traced ray by ray.
+    /// One packet buffer serves the whole batch ([`packet::Packet`]).
     fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
-        self.in_packets(rays, out, coherent, |slot, h| {
-            *slot = h.map(|h| self.to_hit(h))
-        });
+        let mut packet = packet::Packet::new();
+        for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
+            let n = rays.len().min(out.len());
+            let query = |i: usize| Self::query(&rays[i]);
+            packet.intersect(&self.scene, n, query, coherent, |i, h| {
+                out[i] = h.map(|h| self.to_hit(h))
+            });
+        }
     }
 
     /// Every batch as occlusion packets of [`PACKET`] (`rtcOccluded16`,
