@@ -349,7 +349,7 @@ impl Accel for EmbreeAccel {
     /// `ember bench`'s incoherent rays 1.29–1.45× (bench box, `veach-ajar`, a
     /// 2022 `tt` scan). The 2018 box and the bench box render 8–14 % faster
     /// on Embree 3 and 4 than with incoherent batches traced ray by ray.
-    /// One packet buffer serves the whole batch ([`packet::Packet`]).
+    /// One packet buffer serves the whole batch (`packet::Packet`).
     fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
         let mut packet = packet::Packet::new();
         for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {

@@ -93,7 +93,7 @@ pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
 /// (finite, with whatever Embree wrote back), never NaN, and only the lanes in
 /// use are refilled: zeroing the 1.4 KiB slot for every packet, with the rays
 /// first copied into an array of [`RayQuery`]s and the hits out of one, cost
-/// 2–3 % of the bench box's instructions (callgrind).
+/// 5 % of the bench box's instructions (callgrind) and 6–14 % of its time.
 pub(super) struct Packet {
     slot: RayHit16Slot,
     valid: Valid,

@@ -203,7 +203,7 @@ impl FastScene {
     /// of range): the same answer as [`object`](Self::object) and
     /// [`FastObject::is_special`].
     #[inline]
-    pub fn kind(&self, object: u32) -> FastKind {
+    pub(crate) fn kind(&self, object: u32) -> FastKind {
         self.kinds
             .get(object as usize)
             .copied()
