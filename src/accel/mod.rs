@@ -11,6 +11,7 @@ pub mod validate;
 
 pub use crate::geometry::Hit;
 use crate::geometry::{Instance, Ray, Shape};
+use crate::math::lanes::{F32s, LANES, V3s};
 use std::fmt;
 
 /// A built, immutable acceleration structure, queried from many threads.
@@ -44,8 +45,66 @@ pub trait Accel: Send + Sync {
             *slot = self.occluded(ray);
         }
     }
+    /// Closest hits of the first `n` rays of the groups `groups` of
+    /// [`LANES`] rays side by side (ray `i` is lane `i % LANES` of group
+    /// `i / LANES`): `out[i] = intersect(&ray i)` for `i < n`, the other slots
+    /// untouched. `coherent` as in [`intersect_batch`](Self::intersect_batch).
+    fn intersect_lanes(
+        &self,
+        groups: &[RayLanes<'_>],
+        n: usize,
+        coherent: bool,
+        out: &mut [Option<Hit>],
+    ) {
+        let n = n.min(groups.len() * LANES).min(out.len());
+        let mut batch = [Ray::new(glam::Vec3::ZERO, glam::Vec3::Z); LANES];
+        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
+            for (lane, ray) in batch[..out.len()].iter_mut().enumerate() {
+                *ray = rays.ray(lane);
+            }
+            self.intersect_batch(&batch[..out.len()], out, coherent);
+        }
+    }
+    /// Occlusion of the first `n` rays of `groups` (numbered as in
+    /// [`intersect_lanes`](Self::intersect_lanes)): `out[i] = occluded(&ray i)`.
+    fn occluded_lanes(&self, groups: &[RayLanes<'_>], n: usize, out: &mut [bool]) {
+        let n = n.min(groups.len() * LANES).min(out.len());
+        let mut batch = [Ray::new(glam::Vec3::ZERO, glam::Vec3::Z); LANES];
+        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
+            for (lane, ray) in batch[..out.len()].iter_mut().enumerate() {
+                *ray = rays.ray(lane);
+            }
+            self.occluded_batch(&batch[..out.len()], out, false);
+        }
+    }
     /// Backend name as the CLI prints it: `embree`, `bvh` or `brute`.
     fn name(&self) -> &'static str;
+}
+
+/// [`LANES`] rays side by side (structure of arrays), as the SIMD shading
+/// kernel leaves them: lane `i` is `origin + t·dir` for `t` in
+/// `[t_min, t_max]`, at shutter time `time`, all lane `i` of each field.
+#[derive(Clone, Copy)]
+pub struct RayLanes<'a> {
+    pub origin: &'a V3s,
+    pub dir: &'a V3s,
+    pub t_min: &'a F32s,
+    pub t_max: &'a F32s,
+    pub time: &'a F32s,
+}
+
+impl RayLanes<'_> {
+    /// Lane `lane` (`< LANES`) as a scalar [`Ray`].
+    #[inline]
+    pub fn ray(&self, lane: usize) -> Ray {
+        Ray {
+            origin: self.origin.lane(lane),
+            dir: self.dir.lane(lane),
+            t_min: self.t_min.0[lane],
+            t_max: self.t_max.0[lane],
+            time: self.time.0[lane],
+        }
+    }
 }
 
 /// Which traversal backend to build.

@@ -52,12 +52,16 @@ mod tests;
 pub use device::Device;
 pub use geometry::{BUFFER_PADDING, Geometry};
 pub use packet::PACKET;
+
+// The wave's lane groups fill one packet.
+const _: () = assert!(LANES == PACKET);
 pub use query::{RawHit, RayQuery};
 pub use scene::{Scene, SceneBuilder};
 
-use super::{Accel, AccelError, Hit};
+use super::{Accel, AccelError, Hit, RayLanes};
 use crate::accel::Traversal;
 use crate::geometry::{Instance, Ray, Shape};
+use crate::math::lanes::LANES;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -373,6 +377,35 @@ impl Accel for EmbreeAccel {
             let n = rays.len().min(out.len());
             let query = |i: usize| Self::query(&rays[i]);
             packet.occluded(&self.scene, n, query, |i, o| out[i] = o);
+        }
+    }
+
+    /// One `rtcIntersect16` per group, the lanes read straight from the
+    /// wave's arrays (no [`Ray`]s between).
+    fn intersect_lanes(
+        &self,
+        groups: &[RayLanes<'_>],
+        n: usize,
+        coherent: bool,
+        out: &mut [Option<Hit>],
+    ) {
+        let n = n.min(groups.len() * LANES).min(out.len());
+        let mut packet = packet::Packet::new();
+        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
+            packet.intersect_lanes(&self.scene, rays, out.len(), coherent, |i, h| {
+                out[i] = h.map(|h| self.to_hit(h))
+            });
+        }
+    }
+
+    /// One `rtcOccluded16` per group, the lanes read straight from the
+    /// queue's arrays (traversed as incoherent rays, as in
+    /// [`occluded_batch`](Accel::occluded_batch)).
+    fn occluded_lanes(&self, groups: &[RayLanes<'_>], n: usize, out: &mut [bool]) {
+        let n = n.min(groups.len() * LANES).min(out.len());
+        let mut packet = packet::Packet::new();
+        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
+            packet.occluded_lanes(&self.scene, rays, out.len(), |i, o| out[i] = o);
         }
     }
 

@@ -46,6 +46,7 @@ use super::ffi;
 use super::layout::RayHit16Slot;
 use super::query::{RawHit, RayQuery};
 use super::scene::Scene;
+use crate::accel::RayLanes;
 
 /// Rays per Embree packet.
 pub const PACKET: usize = 16;
@@ -90,8 +91,10 @@ pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
 
 /// One packet's buffers, reused from packet to packet of a batch. Zeroed when
 /// made; from then on each lane holds zeros or a ray some call accepted
-/// (finite, with whatever Embree wrote back), never NaN, and only the lanes in
-/// use are refilled: zeroing the 1.4 KiB slot for every packet, with the rays
+/// (finite, with whatever Embree wrote back), never NaN. Rays given one by one
+/// refill only the lanes in use; rays given side by side
+/// ([`load_lanes`](Self::load_lanes)) refill every lane, with vector copies.
+/// Zeroing the 1.4 KiB slot for every packet, with the rays
 /// first copied into an array of [`RayQuery`]s and the hits out of one, cost
 /// 5 % of the bench box's instructions (callgrind) and 6–14 % of its time.
 pub(super) struct Packet {
@@ -126,6 +129,78 @@ impl Packet {
         }
     }
 
+    /// Makes lanes `0..used` the rays of `rays` that Embree accepts (the
+    /// tests of [`RayQuery::is_valid`], `tnear` and `time` sanitised as
+    /// [`set_lane`] does), active; every other lane inactive and zero. Lane
+    /// by lane over whole arrays, with selects rather than branches, so that
+    /// the loops vectorize.
+    #[inline(always)]
+    fn load_lanes(&mut self, rays: &RayLanes<'_>, used: usize) {
+        let (o, d) = (rays.origin, rays.dir);
+        let m = RayQuery::MAX_COORDINATE;
+        // All ones in the lanes Embree takes, else zero.
+        let mut keep = [0u32; PACKET];
+        for (i, keep) in keep.iter_mut().enumerate() {
+            let small = (o.x.0[i].abs() <= m)
+                & (o.y.0[i].abs() <= m)
+                & (o.z.0[i].abs() <= m)
+                & (d.x.0[i].abs() <= m)
+                & (d.y.0[i].abs() <= m)
+                & (d.z.0[i].abs() <= m);
+            let ok = (i < used) & small & !rays.t_max.0[i].is_nan();
+            *keep = (ok as u32).wrapping_neg();
+        }
+        let masked = |dst: &mut [f32; PACKET], src: &[f32; PACKET]| {
+            for i in 0..PACKET {
+                dst[i] = f32::from_bits(src[i].to_bits() & keep[i]);
+            }
+        };
+        let rh = &mut self.slot.rh;
+        let r = &mut rh.ray;
+        masked(&mut r.org_x, &o.x.0);
+        masked(&mut r.org_y, &o.y.0);
+        masked(&mut r.org_z, &o.z.0);
+        masked(&mut r.dir_x, &d.x.0);
+        masked(&mut r.dir_y, &d.y.0);
+        masked(&mut r.dir_z, &d.z.0);
+        masked(&mut r.tfar, &rays.t_max.0);
+        // NaN becomes 0, as in `set_lane` and `RayQuery::shutter_time`.
+        masked(&mut r.tnear, &rays.t_min.0.map(|t| t.max(0.0)));
+        let time = rays
+            .time
+            .0
+            .map(|t| if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) });
+        masked(&mut r.time, &time);
+        r.mask = [u32::MAX; PACKET];
+        r.id = [0; PACKET];
+        r.flags = [0; PACKET];
+        rh.hit.geomID = [ffi::RTC_INVALID_GEOMETRY_ID; PACKET];
+        rh.hit.primID = [ffi::RTC_INVALID_GEOMETRY_ID; PACKET];
+        for level in rh.hit.instID.iter_mut() {
+            *level = [ffi::RTC_INVALID_GEOMETRY_ID; PACKET];
+        }
+        for (valid, &k) in self.valid.0.iter_mut().zip(&keep) {
+            *valid = k as i32;
+        }
+    }
+
+    /// Closest hits of lanes `0..used` of `rays`, as one `rtcIntersect16`:
+    /// `answer(i, hit)` for each, in order (a ray Embree would reject is a
+    /// miss, as in [`intersect`](Self::intersect)).
+    #[inline(always)]
+    pub(super) fn intersect_lanes(
+        &mut self,
+        scene: &Scene,
+        rays: &RayLanes<'_>,
+        used: usize,
+        coherent: bool,
+        answer: impl FnMut(usize, Option<RawHit>),
+    ) {
+        let used = used.min(PACKET);
+        self.load_lanes(rays, used);
+        self.trace_loaded(scene, used, coherent, answer);
+    }
+
     /// Closest hits of the rays `query(i)`, `i < n` (at most [`PACKET`]), as
     /// one `rtcIntersect16`: `answer(i, hit)` for each.
     #[inline(always)]
@@ -135,16 +210,28 @@ impl Packet {
         n: usize,
         query: impl Fn(usize) -> RayQuery,
         coherent: bool,
-        mut answer: impl FnMut(usize, Option<RawHit>),
+        answer: impl FnMut(usize, Option<RawHit>),
     ) {
         let n = n.min(PACKET);
         self.load(n, query);
+        self.trace_loaded(scene, n, coherent, answer);
+    }
+
+    /// `rtcIntersect16` on the loaded lanes; `answer(i, hit)` for `i < n`.
+    #[inline(always)]
+    fn trace_loaded(
+        &mut self,
+        scene: &Scene,
+        n: usize,
+        coherent: bool,
+        mut answer: impl FnMut(usize, Option<RawHit>),
+    ) {
         // SAFETY: `slot` is a RayHit16Slot; every active lane holds a ray that
         // passes Embree's `ray.valid()` with geomID/instID invalid, inactive
         // lanes hold finite values (see `Packet`) and are ignored.
         unsafe { raw_intersect16(scene, &self.valid, self.slot.as_mut_ptr(), coherent) };
         let rh = &self.slot.rh;
-        for i in 0..n {
+        for i in 0..n.min(PACKET) {
             let hit = self.valid.0[i] != 0 && rh.hit.geomID[i] != ffi::RTC_INVALID_GEOMETRY_ID;
             answer(
                 i,
@@ -170,17 +257,38 @@ impl Packet {
         scene: &Scene,
         n: usize,
         query: impl Fn(usize) -> RayQuery,
-        mut answer: impl FnMut(usize, bool),
+        answer: impl FnMut(usize, bool),
     ) {
         let n = n.min(PACKET);
         self.load(n, query);
+        self.occlude_loaded(scene, n, answer);
+    }
+
+    /// Occlusion of lanes `0..used` of `rays`, as one `rtcOccluded16` (as in
+    /// [`occluded`](Self::occluded)): `answer(i, occluded)` for each.
+    #[inline(always)]
+    pub(super) fn occluded_lanes(
+        &mut self,
+        scene: &Scene,
+        rays: &RayLanes<'_>,
+        used: usize,
+        answer: impl FnMut(usize, bool),
+    ) {
+        let used = used.min(PACKET);
+        self.load_lanes(rays, used);
+        self.occlude_loaded(scene, used, answer);
+    }
+
+    /// `rtcOccluded16` on the loaded lanes; `answer(i, occluded)` for `i < n`.
+    #[inline(always)]
+    fn occlude_loaded(&mut self, scene: &Scene, n: usize, mut answer: impl FnMut(usize, bool)) {
         // SAFETY: `slot` is a RayHit16Slot (64-byte aligned) whose first
         // member, `rh.ray`, is the RTCRay16 at the slot's address; every active
         // lane holds a ray that passes Embree's `ray.valid()`, inactive lanes
         // hold finite values and are ignored. Occlusion writes only `tfar`.
         unsafe { raw_occluded16(scene, &self.valid, self.slot.as_mut_ptr().cast(), false) };
         let ray = &self.slot.rh.ray;
-        for i in 0..n {
+        for i in 0..n.min(PACKET) {
             // Embree marks an occluded lane with tfar = -inf.
             answer(i, self.valid.0[i] != 0 && ray.tfar[i] == f32::NEG_INFINITY);
         }

@@ -22,6 +22,7 @@
 //! bounded by the wave: [`WAVE`] paths and their queues, whatever the image.
 
 mod cull;
+mod ray_groups;
 mod shadow;
 mod simd;
 
@@ -35,6 +36,7 @@ use crate::accel::Hit;
 use crate::geometry::Ray;
 use crate::math::Rng;
 use glam::Vec3;
+use ray_groups::RayGroups;
 use shadow::ShadowQueue;
 use simd::FastKind;
 
@@ -84,7 +86,7 @@ struct WaveScratch {
 
 /// The queues of one step of a wave.
 struct StepScratch {
-    rays: [Ray; WAVE],
+    rays: RayGroups,
     hits: [Option<Hit>; WAVE],
     shadow: ShadowQueue,
     /// Hits for the SIMD kernel: plain meshes, then spheres and specular objects.
@@ -110,7 +112,7 @@ impl WaveScratch {
                 live_count: 0,
             },
             step: StepScratch {
-                rays: [Ray::new(Vec3::ZERO, Vec3::Z); WAVE],
+                rays: RayGroups::default(),
                 hits: [None; WAVE],
                 shadow: ShadowQueue::default(),
                 candidates: Vec::with_capacity(WAVE),
@@ -184,13 +186,13 @@ impl Wave {
         let mut step = 0u32;
         while self.live_count > 0 {
             let live = &self.live[..self.live_count];
-            for (r, &i) in rays.iter_mut().zip(live) {
-                *r = self.paths[i as usize].ray;
+            for (k, &i) in live.iter().enumerate() {
+                rays.set(k, &self.paths[i as usize].ray);
             }
             stats.rays += live.len() as u64;
             let coherent = step == 0;
             ctx.accel
-                .intersect_batch(&rays[..live.len()], &mut hits[..live.len()], coherent);
+                .intersect_lanes(&rays.lanes(), live.len(), coherent, &mut hits[..live.len()]);
             // Camera rays through culled back faces go on now, as batches of
             // their own; a path that passed too many ends unshaded.
             cull::pass_back_faces(ctx, &mut self.paths, live, hits, stats, coherent);
@@ -243,8 +245,7 @@ impl Wave {
                 let (path, rng) = (&mut self.paths[i], &mut rngs[i]);
                 vertex(tracer, ctx, path, hits[k], i, rng, shadow, stats);
             }
-            // Shadow rays from camera-ray hits of neighbouring samples are coherent.
-            shadow.resolve(ctx, &mut self.paths, stats, coherent);
+            shadow.resolve(ctx, &mut self.paths, stats);
             self.keep_live();
             step += 1;
         }

@@ -1,6 +1,7 @@
 //! The shadow rays of one step of a wave, tested as one batch.
 
 use super::WAVE;
+use super::ray_groups::RayGroups;
 use crate::geometry::Ray;
 use crate::integrator::path::PathState;
 use crate::integrator::{RenderContext, RenderStats};
@@ -8,7 +9,7 @@ use glam::Vec3;
 
 /// The shadow rays of one step and what each adds to its path if unoccluded.
 pub(super) struct ShadowQueue {
-    rays: [Ray; WAVE],
+    rays: RayGroups,
     path: [u8; WAVE],
     contribution: [Vec3; WAVE],
     len: usize,
@@ -17,7 +18,7 @@ pub(super) struct ShadowQueue {
 impl Default for ShadowQueue {
     fn default() -> Self {
         ShadowQueue {
-            rays: [Ray::new(Vec3::ZERO, Vec3::Z); WAVE],
+            rays: RayGroups::default(),
             path: [0; WAVE],
             contribution: [Vec3::ZERO; WAVE],
             len: 0,
@@ -33,7 +34,7 @@ impl ShadowQueue {
     /// Queues `ray` for path `path` (one per path and step, so never more than [`WAVE`]).
     pub(super) fn push(&mut self, path: usize, ray: Ray, contribution: Vec3) {
         if self.len < WAVE {
-            self.rays[self.len] = ray;
+            self.rays.set(self.len, &ray);
             self.path[self.len] = path as u8;
             self.contribution[self.len] = contribution;
             self.len += 1;
@@ -46,7 +47,6 @@ impl ShadowQueue {
         ctx: &RenderContext<'_>,
         paths: &mut [PathState; WAVE],
         stats: &mut RenderStats,
-        coherent: bool,
     ) {
         if self.len == 0 {
             return;
@@ -54,7 +54,7 @@ impl ShadowQueue {
         let mut blocked = [false; WAVE];
         stats.rays += self.len as u64;
         ctx.accel
-            .occluded_batch(&self.rays[..self.len], &mut blocked[..self.len], coherent);
+            .occluded_lanes(&self.rays.lanes(), self.len, &mut blocked[..self.len]);
         for k in 0..self.len {
             if !blocked[k] {
                 paths[self.path[k] as usize].l += self.contribution[k];

@@ -299,3 +299,110 @@ fn packets_agree_with_single_rays() {
         }
     }
 }
+
+/// The rays `rays` side by side, as the wave hands them over.
+struct Groups {
+    origin: Vec<crate::math::lanes::V3s>,
+    dir: Vec<crate::math::lanes::V3s>,
+    t_min: Vec<crate::math::lanes::F32s>,
+    t_max: Vec<crate::math::lanes::F32s>,
+    time: Vec<crate::math::lanes::F32s>,
+}
+
+impl Groups {
+    fn of(rays: &[Ray]) -> Self {
+        use crate::math::lanes::{F32s, LANES, V3s};
+        let n = rays.len().div_ceil(LANES);
+        let mut g = Groups {
+            origin: vec![V3s::splat(0.0); n],
+            dir: vec![V3s::splat(0.0); n],
+            t_min: vec![F32s::splat(0.0); n],
+            t_max: vec![F32s::splat(0.0); n],
+            time: vec![F32s::splat(0.0); n],
+        };
+        for (k, r) in rays.iter().enumerate() {
+            let (i, lane) = (k / LANES, k % LANES);
+            g.origin[i].set_lane(lane, r.origin);
+            g.dir[i].set_lane(lane, r.dir);
+            g.t_min[i].0[lane] = r.t_min;
+            g.t_max[i].0[lane] = r.t_max;
+            g.time[i].0[lane] = r.time;
+        }
+        g
+    }
+
+    fn lanes(&self) -> Vec<RayLanes<'_>> {
+        (0..self.origin.len())
+            .map(|i| RayLanes {
+                origin: &self.origin[i],
+                dir: &self.dir[i],
+                t_min: &self.t_min[i],
+                t_max: &self.t_max[i],
+                time: &self.time[i],
+            })
+            .collect()
+    }
+}
+
+/// `intersect_lanes` and `occluded_lanes` (Embree's vector-loaded packets,
+/// and the shared default the BVH takes) answer as single rays do, rays
+/// Embree would reject included, and leave the slots past `n` alone.
+#[test]
+fn ray_groups_agree_with_single_rays() {
+    let (shapes, instances) = mixed_scene();
+    let mut rays = random_rays(22, 1000);
+    rays[3].origin.y = f32::NAN;
+    rays[18].dir.z = -1e30;
+    rays[40].t_max = f32::NAN;
+    rays[41].time = f32::NAN;
+    rays[42].time = 7.0;
+    rays[43].t_min = f32::NAN;
+    rays[44].t_max = 0.5;
+    let n = rays.len() - 5; // the last group partly used
+    let groups = Groups::of(&rays);
+    let lanes = groups.lanes();
+    let embree = EmbreeAccel::new(&shapes, &instances, Traversal::Robust).unwrap();
+    let bvh = crate::accel::build(crate::accel::Backend::Bvh, &shapes, &instances).unwrap();
+    for accel in [&embree as &dyn Accel, bvh.as_ref()] {
+        for coherent in [true, false] {
+            let sentinel = Some(Hit {
+                t: -1.0,
+                u: 0.0,
+                v: 0.0,
+                object: 99,
+                prim: 99,
+            });
+            let mut hits = vec![sentinel; rays.len()];
+            let mut blocked = vec![true; rays.len()];
+            accel.intersect_lanes(&lanes, n, coherent, &mut hits);
+            accel.occluded_lanes(&lanes, n, &mut blocked[..n]);
+            let mut hit_count = 0;
+            for (i, ray) in rays[..n].iter().enumerate() {
+                let single = accel.intersect(ray);
+                let same = match (hits[i], single) {
+                    (None, None) => true,
+                    (Some(p), Some(s)) => {
+                        let near = |a: f32, b: f32| (a - b).abs() <= 1e-5 * b.abs().max(1.0);
+                        p.object == s.object
+                            && p.prim == s.prim
+                            && near(p.t, s.t)
+                            && near(p.u, s.u)
+                            && near(p.v, s.v)
+                    }
+                    _ => false,
+                };
+                assert!(
+                    same,
+                    "{} ray {i} coherent {coherent}: {:?} vs {single:?}",
+                    accel.name(),
+                    hits[i]
+                );
+                assert_eq!(blocked[i], accel.occluded(ray), "{} ray {i}", accel.name());
+                hit_count += single.is_some() as usize;
+            }
+            assert!(hits[3].is_none() && hits[18].is_none() && !blocked[3]);
+            assert!(hits[n..].iter().all(|h| *h == sentinel), "slots past n");
+            assert!(hit_count > n / 5, "{hit_count} hits of {n}");
+        }
+    }
+}
