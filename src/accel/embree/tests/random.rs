@@ -253,6 +253,23 @@ fn queries_from_several_rayon_threads_agree_with_serial() {
 /// the single-ray queries answer, on both traversal modes. (This scene, with
 /// spheres, is also the one on which Debian's `rtcOccluded16` first hung with
 /// the coherent flag; see `packet.rs` and `tests::packets`.)
+/// A packet's answer against a single ray's: the same object and triangle,
+/// and t, u, v within packet kernels' rounding of the last bits.
+fn same_hit(packet: Option<Hit>, single: Option<Hit>) -> bool {
+    match (packet, single) {
+        (None, None) => true,
+        (Some(p), Some(s)) => {
+            let near = |a: f32, b: f32| (a - b).abs() <= 1e-5 * b.abs().max(1.0);
+            p.object == s.object
+                && p.prim == s.prim
+                && near(p.t, s.t)
+                && near(p.u, s.u)
+                && near(p.v, s.v)
+        }
+        _ => false,
+    }
+}
+
 #[test]
 fn packets_agree_with_single_rays() {
     let (shapes, instances) = mixed_scene();
@@ -270,21 +287,8 @@ fn packets_agree_with_single_rays() {
             let mut hit_count = 0;
             for (i, ray) in rays[..n].iter().enumerate() {
                 let single = a.intersect(ray);
-                // Packet kernels may round t, u, v differently in the last bits.
-                let same = match (hits[i], single) {
-                    (None, None) => true,
-                    (Some(p), Some(s)) => {
-                        let near = |a: f32, b: f32| (a - b).abs() <= 1e-5 * b.abs().max(1.0);
-                        p.object == s.object
-                            && p.prim == s.prim
-                            && near(p.t, s.t)
-                            && near(p.u, s.u)
-                            && near(p.v, s.v)
-                    }
-                    _ => false,
-                };
                 assert!(
-                    same,
+                    same_hit(hits[i], single),
                     "ray {i} coherent {coherent} {traversal:?}: {:?} vs {single:?}",
                     hits[i]
                 );
@@ -379,20 +383,8 @@ fn ray_groups_agree_with_single_rays() {
             let mut hit_count = 0;
             for (i, ray) in rays[..n].iter().enumerate() {
                 let single = accel.intersect(ray);
-                let same = match (hits[i], single) {
-                    (None, None) => true,
-                    (Some(p), Some(s)) => {
-                        let near = |a: f32, b: f32| (a - b).abs() <= 1e-5 * b.abs().max(1.0);
-                        p.object == s.object
-                            && p.prim == s.prim
-                            && near(p.t, s.t)
-                            && near(p.u, s.u)
-                            && near(p.v, s.v)
-                    }
-                    _ => false,
-                };
                 assert!(
-                    same,
+                    same_hit(hits[i], single),
                     "{} ray {i} coherent {coherent}: {:?} vs {single:?}",
                     accel.name(),
                     hits[i]
