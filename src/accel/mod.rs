@@ -81,8 +81,8 @@ pub trait Accel: Send + Sync {
     fn name(&self) -> &'static str;
 }
 
-/// [`LANES`] rays side by side (structure of arrays), as the SIMD shading
-/// kernel leaves them: lane `i` is `origin + t·dir` for `t` in
+/// [`LANES`] rays side by side (structure of arrays), as the path tracer's
+/// wave keeps them and Embree's packets take them: lane `i` is `origin + t·dir` for `t` in
 /// `[t_min, t_max]`, at shutter time `time`, all lane `i` of each field.
 #[derive(Clone, Copy)]
 pub struct RayLanes<'a> {

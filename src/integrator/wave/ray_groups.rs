@@ -13,8 +13,8 @@ const _: () = assert!(WAVE.is_multiple_of(LANES));
 /// ([`RayLanes`]): a packet of them is loaded with vector copies
 /// ([`Accel::intersect_lanes`](crate::accel::Accel::intersect_lanes)), where
 /// rays kept as [`Ray`]s are moved into it one field of one lane at a time
-/// (measured on the bench box: 3.7 % fewer instructions in all, the calls
-/// into Embree 8 % of the time before and 4 % after).
+/// (measured on the bench box: 1.8 % fewer instructions in all, the calls
+/// into Embree 7.6–8.4 % of the time before and 4.0–4.3 % after).
 pub(super) struct RayGroups([RayGroup; GROUPS]);
 
 /// [`LANES`] rays side by side.
