@@ -56,25 +56,17 @@ pub trait Accel: Send + Sync {
         coherent: bool,
         out: &mut [Option<Hit>],
     ) {
-        let n = n.min(groups.len() * LANES).min(out.len());
         let mut batch = [Ray::new(glam::Vec3::ZERO, glam::Vec3::Z); LANES];
-        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
-            for (lane, ray) in batch[..out.len()].iter_mut().enumerate() {
-                *ray = rays.ray(lane);
-            }
-            self.intersect_batch(&batch[..out.len()], out, coherent);
+        for (rays, out) in with_slots(groups, n, out) {
+            self.intersect_batch(rays.unpack(out.len(), &mut batch), out, coherent);
         }
     }
     /// Occlusion of the first `n` rays of `groups` (numbered as in
     /// [`intersect_lanes`](Self::intersect_lanes)): `out[i] = occluded(&ray i)`.
     fn occluded_lanes(&self, groups: &[RayLanes<'_>], n: usize, out: &mut [bool]) {
-        let n = n.min(groups.len() * LANES).min(out.len());
         let mut batch = [Ray::new(glam::Vec3::ZERO, glam::Vec3::Z); LANES];
-        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
-            for (lane, ray) in batch[..out.len()].iter_mut().enumerate() {
-                *ray = rays.ray(lane);
-            }
-            self.occluded_batch(&batch[..out.len()], out, false);
+        for (rays, out) in with_slots(groups, n, out) {
+            self.occluded_batch(rays.unpack(out.len(), &mut batch), out, false);
         }
     }
     /// Backend name as the CLI prints it: `embree`, `bvh` or `brute`.
@@ -105,6 +97,27 @@ impl RayLanes<'_> {
             time: self.time.0[lane],
         }
     }
+
+    /// Lanes `0..n` (at most [`LANES`]) as scalar [`Ray`]s, written into `batch`.
+    fn unpack<'b>(&self, n: usize, batch: &'b mut [Ray; LANES]) -> &'b [Ray] {
+        let batch = &mut batch[..n.min(LANES)];
+        for (lane, ray) in batch.iter_mut().enumerate() {
+            *ray = self.ray(lane);
+        }
+        batch
+    }
+}
+
+/// Each of the groups holding the first `n` rays of `groups` (numbered as in
+/// [`Accel::intersect_lanes`]), with its rays' slots in `out`: the last group's
+/// slots stop at `n`, and at `out`'s end.
+pub(crate) fn with_slots<'g, 'r, 'o, T>(
+    groups: &'g [RayLanes<'r>],
+    n: usize,
+    out: &'o mut [T],
+) -> impl Iterator<Item = (&'g RayLanes<'r>, &'o mut [T])> {
+    let n = n.min(groups.len() * LANES).min(out.len());
+    groups.iter().zip(out[..n].chunks_mut(LANES))
 }
 
 /// Which traversal backend to build.

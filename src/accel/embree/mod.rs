@@ -58,7 +58,7 @@ const _: () = assert!(LANES == PACKET);
 pub use query::{RawHit, RayQuery};
 pub use scene::{Scene, SceneBuilder};
 
-use super::{Accel, AccelError, Hit, RayLanes};
+use super::{Accel, AccelError, Hit, RayLanes, with_slots};
 use crate::accel::Traversal;
 use crate::geometry::{Instance, Ray, Shape};
 use crate::math::lanes::LANES;
@@ -389,9 +389,8 @@ impl Accel for EmbreeAccel {
         coherent: bool,
         out: &mut [Option<Hit>],
     ) {
-        let n = n.min(groups.len() * LANES).min(out.len());
         let mut packet = packet::Packet::new();
-        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
+        for (rays, out) in with_slots(groups, n, out) {
             packet.intersect_lanes(&self.scene, rays, out.len(), coherent, |i, h| {
                 out[i] = h.map(|h| self.to_hit(h))
             });
@@ -402,9 +401,8 @@ impl Accel for EmbreeAccel {
     /// queue's arrays (traversed as incoherent rays, as in
     /// [`occluded_batch`](Accel::occluded_batch)).
     fn occluded_lanes(&self, groups: &[RayLanes<'_>], n: usize, out: &mut [bool]) {
-        let n = n.min(groups.len() * LANES).min(out.len());
         let mut packet = packet::Packet::new();
-        for (rays, out) in groups.iter().zip(out[..n].chunks_mut(LANES)) {
+        for (rays, out) in with_slots(groups, n, out) {
             packet.occluded_lanes(&self.scene, rays, out.len(), |i, o| out[i] = o);
         }
     }

@@ -164,13 +164,9 @@ impl Packet {
         masked(&mut r.dir_y, &d.y.0);
         masked(&mut r.dir_z, &d.z.0);
         masked(&mut r.tfar, &rays.t_max.0);
-        // NaN becomes 0, as in `set_lane` and `RayQuery::shutter_time`.
+        // NaN becomes 0, as in `set_lane`.
         masked(&mut r.tnear, &rays.t_min.0.map(|t| t.max(0.0)));
-        let time = rays
-            .time
-            .0
-            .map(|t| if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) });
-        masked(&mut r.time, &time);
+        masked(&mut r.time, &rays.time.0.map(RayQuery::shutter));
         r.mask = [u32::MAX; PACKET];
         r.id = [0; PACKET];
         r.flags = [0; PACKET];

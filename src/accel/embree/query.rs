@@ -65,10 +65,17 @@ impl RayQuery {
     /// `time` clamped into the shutter interval, NaN mapped to 0.
     #[inline]
     pub(super) fn shutter_time(&self) -> f32 {
-        if self.time.is_nan() {
+        Self::shutter(self.time)
+    }
+
+    /// `time` clamped into the shutter interval, NaN mapped to 0 (the rule
+    /// for rays given one by one and side by side alike).
+    #[inline(always)]
+    pub(super) fn shutter(time: f32) -> f32 {
+        if time.is_nan() {
             0.0
         } else {
-            self.time.clamp(0.0, 1.0)
+            time.clamp(0.0, 1.0)
         }
     }
 }
