@@ -212,7 +212,7 @@ fn constant_env(value: Vec3) -> LightDesc {
             path: "constant.hdr".into(),
             width: 8,
             height: 4,
-            texels: vec![value; 32],
+            texels: vec![value; 32].into(),
             hdr: true,
         }),
         mapping: EnvMapping::LatLong,

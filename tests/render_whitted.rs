@@ -260,7 +260,7 @@ fn background_texture_fills_the_screen_top_left_first() {
                 path: PathBuf::from("bg.png"),
                 width: 2,
                 height: 2,
-                texels: texels.clone(),
+                texels: texels.clone().into(),
                 hdr: false,
             }),
             interpolation: Interpolation::Nearest,

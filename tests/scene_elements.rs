@@ -207,7 +207,10 @@ fn textures_in_both_dialects_share_decoded_images() {
         panic!()
     };
     assert_eq!((image.width, image.height), (2, 2));
-    assert_eq!(image.texels[1], Vec3::new(255.0, 128.0, 0.0));
+    assert_eq!(image.texels.get(1), Some(Vec3::new(255.0, 128.0, 0.0)));
+    // An 8-bit file keeps its bytes: three per texel.
+    assert!(matches!(image.texels, ember::texture::Texels::Bytes(_)));
+    assert_eq!(image.texels.bytes(), 4 * 3);
     assert_eq!(
         (t[0].decal, t[0].bump_factor, t[0].normalizer),
         (DecalMode::BumpNormal, 3.0, 255.0)

@@ -266,7 +266,7 @@ pub(super) fn synthetic_env(w: u32, h: u32) -> Arc<ImageData> {
         path: "synthetic.hdr".into(),
         width: w,
         height: h,
-        texels,
+        texels: texels.into(),
         hdr: true,
     })
 }

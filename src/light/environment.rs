@@ -37,7 +37,7 @@ impl EnvironmentLight {
         let texels: Vec<Vec3> = image
             .texels
             .iter()
-            .map(|&t| {
+            .map(|t| {
                 let v = t * scale;
                 if v.is_finite() {
                     v.max(Vec3::ZERO)

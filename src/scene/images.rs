@@ -8,7 +8,7 @@
 use super::error::SceneError;
 use super::read::Ctx;
 use super::xml::Node;
-use crate::texture::ImageData;
+use crate::texture::{ImageData, Texels};
 use glam::Vec3;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -139,7 +139,7 @@ fn decode_with_image(path: &Path) -> Result<ImageData, String> {
     );
     let texels = if hdr {
         let rgb = img.into_rgb32f();
-        rgb.pixels().map(|p| Vec3::from(p.0)).collect()
+        Texels::Floats(rgb.pixels().map(|p| Vec3::from(p.0)).collect())
     } else {
         let is16 = matches!(
             img,
@@ -150,14 +150,13 @@ fn decode_with_image(path: &Path) -> Result<ImageData, String> {
         );
         if is16 {
             let rgb = img.into_rgb16();
-            rgb.pixels()
-                .map(|p| Vec3::new(p.0[0] as f32, p.0[1] as f32, p.0[2] as f32) / 257.0)
-                .collect()
+            Texels::Floats(
+                rgb.pixels()
+                    .map(|p| Vec3::new(p.0[0] as f32, p.0[1] as f32, p.0[2] as f32) / 257.0)
+                    .collect(),
+            )
         } else {
-            let rgb = img.into_rgb8();
-            rgb.pixels()
-                .map(|p| Vec3::new(p.0[0] as f32, p.0[1] as f32, p.0[2] as f32))
-                .collect()
+            Texels::Bytes(img.into_rgb8().into_raw())
         }
     };
     Ok(ImageData {
@@ -196,7 +195,7 @@ fn decode_exr(path: &Path) -> Result<ImageData, String> {
     let size = image.layer_data.size;
     let (w, h) = (size.0 as u32, size.1 as u32);
     check_size(path, w, h)?;
-    let texels = image.layer_data.channel_data.pixels.1;
+    let texels = Texels::Floats(image.layer_data.channel_data.pixels.1);
     Ok(ImageData {
         path: path.to_path_buf(),
         width: w,

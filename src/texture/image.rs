@@ -7,7 +7,7 @@
 //! the texture asks for [`Wrap::Clamp`]; `v` always repeats the edge texel.
 //! Values are the file's own (0–255 for 8-bit images).
 
-use super::{ImageData, Wrap};
+use super::{ImageData, TexelSlice, Wrap};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 use std::sync::{Arc, OnceLock, RwLock};
@@ -17,7 +17,7 @@ use std::sync::{Arc, OnceLock, RwLock};
 pub struct Level<'a> {
     pub width: u32,
     pub height: u32,
-    pub texels: &'a [Vec3],
+    pub texels: TexelSlice<'a>,
     /// How `u` outside the image is read (`v` always clamps).
     pub wrap: Wrap,
 }
@@ -29,7 +29,7 @@ impl<'a> Level<'a> {
         (n > 0 && image.texels.len() >= n).then_some(Level {
             width: image.width,
             height: image.height,
-            texels: &image.texels,
+            texels: image.texels.as_slice(),
             wrap: Wrap::Repeat,
         })
     }
@@ -45,11 +45,14 @@ impl<'a> Level<'a> {
     pub fn texel(&self, i: i64, j: i64) -> Vec3 {
         let (w, h) = (self.width as i64, self.height as i64);
         let i = match self.wrap {
+            // Lookups stay within a texel of the image, so the division is rarely needed.
+            Wrap::Repeat if (0..w).contains(&i) => i,
+            Wrap::Repeat if (w..2 * w).contains(&i) => i - w,
             Wrap::Repeat => i.rem_euclid(w),
             Wrap::Clamp => i.clamp(0, w - 1),
         };
         let j = j.clamp(0, h - 1);
-        self.texels[(j * w + i) as usize]
+        self.texels.at((j * w + i) as usize)
     }
 
     /// The texel nearest to `uv`.
@@ -103,7 +106,7 @@ impl MipChain {
         let mut levels: Vec<(u32, u32, Vec<Vec3>)> = Vec::new();
         if let Some(l0) = Level::of(&image) {
             let (mut w, mut h) = (l0.width, l0.height);
-            let mut prev: Vec<Vec3> = l0.texels[..(w * h) as usize].to_vec();
+            let mut prev: Vec<Vec3> = (0..(w * h) as usize).map(|i| l0.texels.at(i)).collect();
             while w > 1 || h > 1 {
                 let (nw, nh) = (w.div_ceil(2), h.div_ceil(2));
                 let at = |i: u32, j: u32| prev[(j.min(h - 1) * w + i.min(w - 1)) as usize];
@@ -142,7 +145,7 @@ impl MipChain {
         self.levels.get(k - 1).map(|(w, h, t)| Level {
             width: *w,
             height: *h,
-            texels: t,
+            texels: TexelSlice::Floats(t),
             wrap: Wrap::Repeat,
         })
     }

@@ -21,9 +21,121 @@ pub struct ImageData {
     pub path: PathBuf,
     pub width: u32,
     pub height: u32,
-    pub texels: Vec<Vec3>,
+    pub texels: Texels,
     /// True for float formats (EXR, HDR).
     pub hdr: bool,
+}
+
+/// An image's texels, row-major, in the narrowest form that holds the file's
+/// values exactly. Reading one gives the same `Vec3` either way.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Texels {
+    /// 8-bit images: R, G, B bytes (0–255) per texel. A quarter of the
+    /// memory of floats, so more of a large texture stays in cache: Veach
+    /// Ajar's five JPEGs take 29 MB instead of 117 MB.
+    Bytes(Vec<u8>),
+    /// Everything else (EXR, HDR, 16-bit images scaled to 0–255).
+    Floats(Vec<Vec3>),
+}
+
+impl From<Vec<Vec3>> for Texels {
+    fn from(texels: Vec<Vec3>) -> Self {
+        Texels::Floats(texels)
+    }
+}
+
+impl FromIterator<Vec3> for Texels {
+    fn from_iter<I: IntoIterator<Item = Vec3>>(iter: I) -> Self {
+        Texels::Floats(iter.into_iter().collect())
+    }
+}
+
+impl Texels {
+    /// The whole image as a slice of texels.
+    #[inline]
+    pub fn as_slice(&self) -> TexelSlice<'_> {
+        match self {
+            Texels::Bytes(b) => TexelSlice::Bytes(b),
+            Texels::Floats(f) => TexelSlice::Floats(f),
+        }
+    }
+
+    /// Number of texels.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.as_slice().len()
+    }
+
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Texel `i`, `None` past the end.
+    #[inline]
+    pub fn get(&self, i: usize) -> Option<Vec3> {
+        self.as_slice().get(i)
+    }
+
+    /// Every texel in order.
+    pub fn iter(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.as_slice().iter()
+    }
+
+    /// Bytes held (for memory figures).
+    pub fn bytes(&self) -> usize {
+        match self {
+            Texels::Bytes(b) => b.len(),
+            Texels::Floats(f) => std::mem::size_of_val(&f[..]),
+        }
+    }
+}
+
+/// Borrowed [`Texels`] (of an image or of one mip level).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TexelSlice<'a> {
+    /// Three bytes a texel.
+    Bytes(&'a [u8]),
+    Floats(&'a [Vec3]),
+}
+
+impl<'a> TexelSlice<'a> {
+    /// Number of texels.
+    #[inline]
+    pub fn len(&self) -> usize {
+        match self {
+            TexelSlice::Bytes(b) => b.len() / 3,
+            TexelSlice::Floats(f) => f.len(),
+        }
+    }
+
+    #[inline]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Texel `i`, `None` past the end.
+    #[inline]
+    pub fn get(&self, i: usize) -> Option<Vec3> {
+        (i < self.len()).then(|| self.at(i))
+    }
+
+    /// Every texel in order.
+    pub fn iter(self) -> impl Iterator<Item = Vec3> + 'a {
+        (0..self.len()).map(move |i| self.at(i))
+    }
+
+    /// Texel `i`; panics past the end (callers check `len` once, up front).
+    #[inline]
+    pub fn at(&self, i: usize) -> Vec3 {
+        match self {
+            TexelSlice::Bytes(b) => {
+                let t = &b[3 * i..3 * i + 3];
+                Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32)
+            }
+            TexelSlice::Floats(f) => f[i],
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

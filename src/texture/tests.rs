@@ -39,7 +39,7 @@ fn bilinear_at_texel_positions_equals_texels() {
     for j in 0..4 {
         for i in 0..5 {
             let uv = Vec2::new(i as f32 / 5.0, j as f32 / 4.0);
-            let expect = img.texels[(j * 5 + i) as usize];
+            let expect = img.texels.get((j * 5 + i) as usize).unwrap();
             assert!((l.bilinear(uv) - expect).length() < 1e-3, "({i},{j})");
             assert_eq!(l.nearest(uv), expect);
         }
@@ -105,14 +105,75 @@ fn clamped_u_extends_the_edge_columns() {
     assert_eq!(t.eval(Vec2::new(1.25, 0.0), Vec3::ZERO).x, 3.0);
 }
 
+/// The same 8-bit image kept as bytes and as floats.
+fn byte_and_float_images(w: u32, h: u32) -> (Arc<ImageData>, Arc<ImageData>) {
+    let bytes: Vec<u8> = (0..w * h * 3).map(|k| (k * 37 % 256) as u8).collect();
+    let floats: Vec<Vec3> = bytes
+        .chunks_exact(3)
+        .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32))
+        .collect();
+    let image = |texels: Texels| {
+        Arc::new(ImageData {
+            path: PathBuf::from("bytes"),
+            width: w,
+            height: h,
+            texels,
+            hdr: false,
+        })
+    };
+    (image(Texels::Bytes(bytes)), image(Texels::Floats(floats)))
+}
+
+#[test]
+fn byte_texels_read_as_the_floats_they_stand_for() {
+    let (b, f) = byte_and_float_images(7, 5);
+    assert_eq!(b.texels.len(), 35);
+    assert_eq!(b.texels.bytes() * 4, f.texels.bytes());
+    assert!(b.texels.iter().eq(f.texels.iter()));
+    assert_eq!(b.texels.get(35), None);
+    let us = [
+        0.0, 0.07, 0.5, 0.93, 0.999, 1.0, 1.3, 1.99, 2.5, -0.01, -0.6, -1.5, 37.2, 1e6, -1e6,
+    ];
+    let vs = [0.0, 0.31, 0.5, 0.99, 1.0, -0.2, 1.4];
+    for wrap in [Wrap::Repeat, Wrap::Clamp] {
+        let (lb, lf) = (
+            Level::of(&b).unwrap().with_wrap(wrap),
+            Level::of(&f).unwrap().with_wrap(wrap),
+        );
+        for &u in &us {
+            for &v in &vs {
+                let uv = Vec2::new(u, v);
+                assert_eq!(lb.bilinear(uv), lf.bilinear(uv), "{wrap:?} {uv}");
+                assert_eq!(lb.nearest(uv), lf.nearest(uv), "{wrap:?} {uv}");
+            }
+        }
+        // Texel indices a lookup can ask for, near and far outside the image.
+        for i in [-15, -8, -7, -6, -1, 0, 3, 6, 7, 8, 13, 14, 15, 1000] {
+            for j in [-1, 0, 2, 4, 5, 9] {
+                assert_eq!(lb.texel(i, j), lf.texel(i, j), "{wrap:?} ({i}, {j})");
+            }
+        }
+    }
+    // Repeat takes every index modulo the width; the fast paths must agree.
+    let l = Level::of(&f).unwrap();
+    for i in -30..30i64 {
+        assert_eq!(l.texel(i, 1), l.texel(i.rem_euclid(7), 1), "{i}");
+    }
+    let (mb, mf) = (MipChain::build(b), MipChain::build(f));
+    for k in 0..mf.level_count() {
+        let (lb, lf) = (mb.level(k).unwrap(), mf.level(k).unwrap());
+        assert!(lb.texels.iter().eq(lf.texels.iter()), "level {k}");
+    }
+}
+
 #[test]
 fn mip_level_zero_is_the_image_and_levels_preserve_the_mean() {
     let img = ramp_image(8, 4);
     let chain = MipChain::build(img.clone());
     assert_eq!(chain.level_count(), 4); // 8×4, 4×2, 2×1, 1×1
     let l0 = chain.level(0).unwrap();
-    assert_eq!(l0.texels, &img.texels[..]);
-    let mean = |l: Level<'_>| l.texels.iter().copied().sum::<Vec3>() / l.texels.len() as f32;
+    assert_eq!(l0.texels, img.texels.as_slice());
+    let mean = |l: Level<'_>| l.texels.iter().sum::<Vec3>() / l.texels.len() as f32;
     let m0 = mean(l0);
     for k in 1..4 {
         let l = chain.level(k).unwrap();
@@ -144,7 +205,7 @@ fn mip_chain_handles_odd_sizes_and_is_shared() {
         path: PathBuf::new(),
         width: 0,
         height: 0,
-        texels: vec![],
+        texels: Texels::Floats(vec![]),
         hdr: false,
     });
     assert_eq!(MipChain::build(empty.clone()).level_count(), 0);
@@ -231,7 +292,7 @@ fn constant_image(c: Vec3) -> Arc<ImageData> {
         path: PathBuf::new(),
         width: 2,
         height: 2,
-        texels: vec![c; 4],
+        texels: vec![c; 4].into(),
         hdr: false,
     })
 }
