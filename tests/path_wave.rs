@@ -555,6 +555,103 @@ fn specular_box() -> Scene {
     s
 }
 
+/// [`diffuse_box`] with textured walls: an 8-bit image replacing kd on the
+/// diffuse floor (bilinear, repeating, through texture coordinates), a
+/// checkerboard blended into a glossy wall's kd (object-space points), an
+/// image read at the barycentrics of a wall without texture coordinates
+/// (nearest, clamped) on the Torrance-Sparrow wall, a checkerboard on a
+/// mirror wall with a diffuse part (kd decides its pick against the
+/// mirror), and a normal map, which the kernel leaves to the scalar steps.
+fn textured_box() -> Scene {
+    use ember::texture::{DecalMode, ImageData, Interpolation, Texels, Texture, TextureKind, Wrap};
+    let mut s = diffuse_box();
+    let bytes: Vec<u8> = (0..4 * 4 * 3).map(|k| (k * 53 % 256) as u8).collect();
+    let image = std::sync::Arc::new(ImageData {
+        path: "ramp.png".into(),
+        width: 4,
+        height: 4,
+        texels: Texels::Bytes(bytes),
+        hdr: false,
+    });
+    let picture = |interpolation, wrap, decal| {
+        let mut t = Texture::new(
+            TextureKind::Image {
+                image: image.clone(),
+                interpolation,
+                wrap,
+            },
+            decal,
+        );
+        t.normalizer = 255.0;
+        t
+    };
+    let checker = |scale: f32| {
+        Texture::new(
+            TextureKind::Checkerboard {
+                scale,
+                offset: 0.01,
+                black: Vec3::new(0.1, 0.2, 0.1),
+                white: Vec3::new(0.9, 0.7, 0.5),
+            },
+            DecalMode::BlendKd,
+        )
+    };
+    s.textures = vec![
+        picture(Interpolation::Bilinear, Wrap::Repeat, DecalMode::ReplaceKd),
+        checker(3.0),
+        picture(Interpolation::Nearest, Wrap::Clamp, DecalMode::ReplaceKd),
+        checker(5.0),
+        picture(
+            Interpolation::Bilinear,
+            Wrap::Repeat,
+            DecalMode::ReplaceNormal,
+        ),
+    ];
+    // Texture coordinates that repeat the image 1.5 times across the floor.
+    if let Shape::Mesh(floor) = &mut s.shapes[s.objects[0].instance.shape as usize] {
+        floor.uvs = [(0.0, 0.0), (1.5, 0.0), (1.5, 1.5), (0.0, 1.5)]
+            .map(|(u, v)| glam::Vec2::new(u, v))
+            .to_vec();
+    }
+    let mirror = s.objects[2].material as usize;
+    s.materials[mirror] = Material {
+        kind: MaterialKind::Mirror,
+        mirror: Vec3::splat(0.5),
+        ..plain(0.5, 0.0, None)
+    };
+    for (object, textures) in [
+        (0, vec![0]),
+        (1, vec![1]),
+        (3, vec![2]),
+        (2, vec![3]),
+        (4, vec![0, 4]),
+    ] {
+        s.objects[object].textures = textures;
+    }
+    s
+}
+
+/// Hits on meshes whose textures change only kd are shaded by the kernel
+/// with the kd the textures give (as the scalar steps do), glossy, mirror
+/// and diffuse alike, and match the reference sample by sample; a mesh with
+/// a normal map stays with the scalar steps.
+#[test]
+fn simd_engine_shades_kd_textured_meshes_and_matches_the_reference() {
+    let scene = textured_box();
+    let lights = scene_lights(&scene);
+    let fast = FastScene::new(&scene, &lights);
+    for object in 0..4 {
+        let admitted = fast.object(object as u32).map(|o| o.textured);
+        assert_eq!(admitted, Some(true), "textured wall {object}");
+    }
+    assert!(fast.object(4).is_none(), "the normal-mapped wall is scalar");
+    let share = simd_matches_reference(&scene, &box_rays(2000));
+    assert!(
+        share > 0.25,
+        "the kernel shaded too little: {share:.2} vertices per ray"
+    );
+}
+
 /// Mirror and dielectric hits (spheres and a glass mesh; coated, absorbing
 /// and clear) are shaded by the kernel, not the scalar steps, and still
 /// match the reference sample by sample under every variant.

@@ -267,7 +267,7 @@ fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Loc
     let [p0, p1, p2] = corners;
     let (b1, b2) = (hit.u, hit.v);
     let b0 = 1.0 - b1 - b2;
-    let p = b0 * p0 + b1 * p1 + b2 * p2;
+    let p = blend([b0, b1, b2], corners);
     let e1 = p1 - p0;
     let e2 = p2 - p0;
     let ng = winding_normal(corners);
@@ -291,10 +291,9 @@ fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Loc
     }
     // Without texture coordinates the barycentrics (b1, b2) serve as (u, v), so that
     // ∂p/∂u = p1 − p0 and ∂p/∂v = p2 − p0 exactly.
-    let (uv, mut dpdu, mut dpdv) = if mesh.uvs.len() == mesh.positions.len() && !mesh.uvs.is_empty()
-    {
+    let (uv, mut dpdu, mut dpdv) = if has_uvs(mesh) {
         let (t0, t1, t2) = (mesh.uvs[i0], mesh.uvs[i1], mesh.uvs[i2]);
-        let uv = b0 * t0 + b1 * t1 + b2 * t2;
+        let uv = blend([b0, b1, b2], [t0, t1, t2]);
         let (d1, d2) = (t1 - t0, t2 - t0);
         let det = d1.x * d2.y - d1.y * d2.x;
         if det.abs() > 1e-12 {
@@ -323,6 +322,42 @@ fn mesh_local(mesh: &TriangleMesh, hit: &Hit, flat: bool, textured: bool) -> Loc
         dpdu,
         dpdv,
     }
+}
+
+/// The mesh has a texture coordinate per vertex.
+fn has_uvs(mesh: &TriangleMesh) -> bool {
+    mesh.uvs.len() == mesh.positions.len() && !mesh.uvs.is_empty()
+}
+
+/// `b0·a0 + b1·a1 + b2·a2`, in that order (every caller rounds alike).
+#[inline]
+fn blend<T>([b0, b1, b2]: [f32; 3], [a0, a1, a2]: [T; 3]) -> T
+where
+    f32: std::ops::Mul<T, Output = T>,
+    T: std::ops::Add<Output = T>,
+{
+    b0 * a0 + b1 * a1 + b2 * a2
+}
+
+/// The texture coordinates and object-space point of a hit at barycentrics
+/// `(b1, b2)` (Embree's u, v) on triangle `prim` of `mesh`: the `uv` and
+/// `p_object` that [`interaction_with`] gives a textured mesh hit, bit for
+/// bit. `None` when the triangle cannot be read.
+pub fn mesh_texture_point(
+    mesh: &TriangleMesh,
+    prim: u32,
+    b1: f32,
+    b2: f32,
+) -> Option<(Vec2, Vec3)> {
+    let ([i0, i1, i2], corners) = mesh.hit_triangle(prim)?;
+    let b = [1.0 - b1 - b2, b1, b2];
+    let uv = if has_uvs(mesh) {
+        let uv = |i: usize| mesh.uvs.get(i).copied();
+        blend(b, [uv(i0)?, uv(i1)?, uv(i2)?])
+    } else {
+        Vec2::new(b1, b2)
+    };
+    Some((uv, blend(b, corners)))
 }
 
 /// The course's spherical mapping, in object space relative to the centre:

@@ -34,8 +34,9 @@ pub fn apply(
 ) {
     let value = || lookup(texture, si, footprint);
     match texture.decal {
-        DecalMode::ReplaceKd => shade.kd = value(),
-        DecalMode::BlendKd => shade.kd = 0.5 * (shade.kd + value()),
+        DecalMode::ReplaceKd | DecalMode::BlendKd => {
+            shade.kd = decal_kd(texture.decal, shade.kd, value());
+        }
         DecalMode::ReplaceKs => shade.ks = value(),
         DecalMode::ReplaceAll => {
             let c = value();
@@ -54,6 +55,26 @@ pub fn apply(
         }
         DecalMode::ReplaceBackground => {}
     }
+}
+
+/// The diffuse coefficient after a `replace_kd` or `blend_kd` texture whose
+/// value at the hit is `value`; `kd` unchanged for every other mode.
+#[inline]
+pub fn decal_kd(mode: DecalMode, kd: Vec3, value: Vec3) -> Vec3 {
+    match mode {
+        DecalMode::ReplaceKd => value,
+        DecalMode::BlendKd => 0.5 * (kd + value),
+        _ => kd,
+    }
+}
+
+/// True for the modes that change only the diffuse coefficient at a hit
+/// (`replace_kd`, `blend_kd`) or nothing there (`replace_background`).
+pub fn changes_only_kd(mode: DecalMode) -> bool {
+    matches!(
+        mode,
+        DecalMode::ReplaceKd | DecalMode::BlendKd | DecalMode::ReplaceBackground
+    )
 }
 
 /// The texture's value at `si` for a surface footprint of `footprint` world units:

@@ -11,8 +11,8 @@
 //! Each step runs as a pipeline over queues: the live paths' rays go to the
 //! accelerator as one batch; camera rays that met a culled back face go on past
 //! it at once, traced again as batches of their own (`cull`); the hits on
-//! objects the SIMD kernel admits ([`FastScene`]: still flat meshes and
-//! spheres with a plain, mirror or glass material) queue up and are shaded [`LANES`](crate::math::lanes::LANES) at a time over
+//! objects the SIMD kernel admits ([`FastScene`]: still flat meshes, kd-only
+//! textures allowed, and spheres with a plain, mirror or glass material) queue up and are shaded [`LANES`](crate::math::lanes::LANES) at a time over
 //! structure-of-arrays lanes (`simd`); every other hit, miss and handed-back
 //! lane takes the scalar steps; the step's shadow rays then go to the
 //! accelerator as one batch. The kernel rounds differently from the scalar

@@ -98,11 +98,13 @@ struct CameraBatch<'a, 'c, F> {
     stats: &'a mut RenderStats,
 }
 
-/// The lanes take a hit on an object of the table with a plain material.
+/// The lanes take a hit on an object of the table with a plain material and
+/// no textures (the tracer reads camera hits' textures through mip levels
+/// chosen by the pixel's footprint, which the lanes do not).
 #[inline]
 fn takes(ctx: &RenderContext<'_>, hit: &Option<Hit>) -> bool {
     hit.and_then(|h| ctx.fast.object(h.object))
-        .is_some_and(|o| o.specular == FastSpecular::None)
+        .is_some_and(|o| o.specular == FastSpecular::None && !o.textured)
 }
 
 impl<F: FnMut(usize, Ray, Vec3)> CameraBatch<'_, '_, F> {

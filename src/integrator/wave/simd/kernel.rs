@@ -13,7 +13,7 @@
 //! Light sampling picks and samples one light per lane with the scalar
 //! `LightSet::sample_one` (any kind of light), between the vector stages.
 
-use super::tables::{FastObject, FastScene, FastSpecular};
+use super::tables::{FastObject, FastScene, FastSpecular, KdTerms};
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::integrator::path::{PathTracer, Roulette};
@@ -48,6 +48,10 @@ pub struct VertexLanes {
     // ---- the object's material and emission
     /// Scene object of the hit (glossy lanes look their model up by it).
     pub object: [u32; LANES],
+    /// Lanes whose object is textured: their diffuse coefficient at the hit
+    /// is `kd`, which replaces the model's (`set_textured_kd`).
+    pub textured: Mask,
+    pub kd: V3s,
     /// Lanes whose smooth part has a glossy lobe (evaluated by the scalar model).
     pub glossy: Mask,
     /// Lanes sampling the smooth part cosine-weighted, or by the BRDF (the
@@ -117,6 +121,8 @@ impl VertexLanes {
             center: z,
             radius: zf,
             object: [0; LANES],
+            textured: no,
+            kd: z,
             glossy: no,
             cosine: no,
             brdf: no,
@@ -168,6 +174,7 @@ impl VertexLanes {
         special: bool,
     ) {
         self.object[i] = object;
+        self.textured.set(i, false);
         self.glossy.set(i, !o.diffuse_only);
         self.cosine.set(i, strategy == SamplingStrategy::Cosine);
         self.brdf.set(i, strategy == SamplingStrategy::Brdf);
@@ -202,6 +209,24 @@ impl VertexLanes {
         self.dielectric.set(i, dielectric);
         if !dielectric {
             self.absorbs.set(i, false);
+        }
+    }
+}
+
+impl VertexLanes {
+    /// Lane `i` (set by [`set_object`](Self::set_object) to textured object
+    /// `o`) has diffuse coefficient `kd` at its hit: every number the object's
+    /// `kd` decided is replaced by this one's, as the scalar steps build the
+    /// hit's BSDF from the textured `kd`.
+    pub fn set_textured_kd(&mut self, i: usize, o: &FastObject, kd: glam::Vec3, special: bool) {
+        let terms = KdTerms::of(&crate::bsdf::SmoothBrdf { kd, ..o.smooth });
+        self.textured.set(i, true);
+        self.kd.set_lane(i, kd);
+        self.f.set_lane(i, terms.f);
+        self.reflectance.set_lane(i, terms.reflectance);
+        self.has_smooth.set(i, terms.has_smooth);
+        if special {
+            self.smooth_weight.0[i] = terms.smooth_weight;
         }
     }
 }
@@ -846,7 +871,7 @@ fn continue_path<const SPECIAL: bool>(
         let lo = s.lo;
         for i in scalar.lanes() {
             let u = glam::Vec2::new(ux.0[i], uy.0[i]);
-            match model(params.fast, v.object[i]).sample_mixture(lo.lane(i), u) {
+            match model(v, params.fast, i).sample_mixture(lo.lane(i), u) {
                 Some(li) => local.set_lane(i, li),
                 None => sampled.set(i, false),
             }
@@ -1060,7 +1085,7 @@ fn smooth_eval_cos(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene)
         let lo = s.lo;
         for i in 0..LANES {
             if glossy.get(i) {
-                out.set_lane(i, model(fast, v.object[i]).eval_cos(lo.lane(i), li.lane(i)));
+                out.set_lane(i, model(v, fast, i).eval_cos(lo.lane(i), li.lane(i)));
             }
         }
     }
@@ -1091,7 +1116,7 @@ fn strategy_pdf(v: &VertexLanes, s: &SurfaceLanes, li: V3s, fast: &FastScene) ->
         let lo = s.lo;
         for i in 0..LANES {
             if brdf.get(i) {
-                out.0[i] = model(fast, v.object[i]).pdf_mixture(lo.lane(i), li.lane(i));
+                out.0[i] = model(v, fast, i).pdf_mixture(lo.lane(i), li.lane(i));
             }
         }
     }
@@ -1108,10 +1133,19 @@ fn to_local(s: &SurfaceLanes, w: V3s) -> V3s {
     }
 }
 
-/// The smooth model of a lane's object (lanes only hold objects of `fast`).
+/// The smooth model of lane `i`'s object (lanes only hold objects of
+/// `fast`), with the lane's own `kd` where the object is textured.
 #[inline(always)]
-fn model(fast: &FastScene, object: u32) -> crate::bsdf::SmoothBrdf {
-    fast.object(object).map_or_else(black, |o| o.smooth)
+fn model(v: &VertexLanes, fast: &FastScene, i: usize) -> crate::bsdf::SmoothBrdf {
+    let smooth = fast.object(v.object[i]).map_or_else(black, |o| o.smooth);
+    if v.textured.get(i) {
+        crate::bsdf::SmoothBrdf {
+            kd: v.kd.lane(i),
+            ..smooth
+        }
+    } else {
+        smooth
+    }
 }
 
 /// A model that reflects nothing (never used: every lane's object is in the table).

@@ -19,10 +19,13 @@ use super::WAVE;
 use super::shadow::ShadowQueue;
 use crate::accel::Hit;
 use crate::geometry::Shape;
+use crate::geometry::interaction::mesh_texture_point;
 use crate::integrator::RenderContext;
 use crate::integrator::path::{PathState, PathTracer};
 use crate::math::Rng;
 use crate::math::lanes::LANES;
+use crate::texture::DecalMode;
+use crate::texture::decal::decal_kd;
 use kernel::{KernelParams, VertexLanes};
 use tables::FastShape;
 
@@ -121,6 +124,13 @@ fn gather(
             tracer.strategy(object.ks),
             special,
         );
+        if object.textured {
+            let Some(kd) = textured_kd(ctx, &hit, object) else {
+                v.active.set(lane, false);
+                continue;
+            };
+            v.set_textured_kd(lane, object, kd, special);
+        }
         v.origin.set_lane(lane, path.ray.origin);
         v.dir.set_lane(lane, path.ray.dir);
         v.time.0[lane] = path.ray.time;
@@ -187,6 +197,37 @@ fn set_hit_geometry(
         }
     }
     true
+}
+
+/// The diffuse coefficient at `hit` on textured mesh `object`: the
+/// material's, changed by each of the object's textures in order, read at
+/// the finest level as the path tracer's hits read them (`surface_at`).
+/// `None` when the hit's triangle cannot be read (the lane then stays
+/// inactive, for the scalar steps).
+fn textured_kd(
+    ctx: &RenderContext<'_>,
+    hit: &Hit,
+    object: &tables::FastObject,
+) -> Option<glam::Vec3> {
+    let FastShape::Mesh { shape, .. } = object.shape else {
+        return None;
+    };
+    let Some(Shape::Mesh(mesh)) = ctx.scene.shapes.get(shape as usize) else {
+        return None;
+    };
+    let (uv, p_object) = mesh_texture_point(mesh, hit.prim, hit.u, hit.v)?;
+    let scene_object = ctx.scene.objects.get(hit.object as usize)?;
+    let material = ctx.scene.materials.get(scene_object.material as usize)?;
+    let mut kd = material.diffuse;
+    for &t in &scene_object.textures {
+        // The other admitted mode (`replace_background`) does nothing at a hit.
+        if let Some(texture) = ctx.scene.textures.get(t as usize)
+            && matches!(texture.decal, DecalMode::ReplaceKd | DecalMode::BlendKd)
+        {
+            kd = decal_kd(texture.decal, kd, texture.eval(uv, p_object));
+        }
+    }
+    Some(kd)
 }
 
 /// The world-space corners of triangle `prim` of mesh `shape`, read from the

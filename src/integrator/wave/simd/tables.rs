@@ -2,11 +2,13 @@
 //! of each, looked up once per render instead of once per hit.
 //!
 //! The kernel covers the common cases of the benchmark and course scenes:
-//! still, untextured objects that are either a flat-shaded triangle mesh
+//! still objects that are either a flat-shaded triangle mesh
 //! (untransformed, or placed by one fixed transform) or an untransformed
 //! sphere, with a plain material (a smooth BRDF), a perfect mirror or a
 //! perfect dielectric (roughness 0; the latter with or without Beer
-//! absorption), emissive (mesh lights) or not. Diffuse-only materials are
+//! absorption), emissive (mesh lights) or not; meshes may be textured by
+//! textures that change only kd (`replace_kd`, `blend_kd`), which the gather
+//! evaluates per hit (`KdTerms`). Diffuse-only materials are
 //! evaluated and sampled lane-wise; glossy ones (every BRDF of the course)
 //! by their scalar model per lane; the specular branches lane-wise. Every
 //! other object is shaded by the scalar per-vertex steps, which are the
@@ -97,6 +99,40 @@ pub struct FastObject {
     pub has_smooth: bool,
     /// The object's mesh light, if it emits.
     pub emitter: Option<FastEmitter>,
+    /// The object has textures, all of which change only its diffuse
+    /// coefficient (`decal::changes_only_kd`): the gather evaluates them per
+    /// hit and replaces what `kd` decides ([`KdTerms`]) lane by lane.
+    pub textured: bool,
+}
+
+/// What the kernel reads of a smooth model that depends on its diffuse
+/// coefficient: the same numbers for an object's own `kd` (in the table) and
+/// for a textured hit's (in the gather).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KdTerms {
+    /// `f·cos θi` at normal incidence: the diffuse-only model's constant `f`.
+    pub f: Vec3,
+    /// `kd + ks` (the course roulette's reflectance).
+    pub reflectance: Vec3,
+    /// `kd` or `ks` is non-zero (`Bsdf::has_smooth`).
+    pub has_smooth: bool,
+    /// The smooth part's weight against the specular branches.
+    pub smooth_weight: f32,
+}
+
+impl KdTerms {
+    pub fn of(smooth: &SmoothBrdf) -> Self {
+        // With no glossy part f·cos θ = f_d · cos θ: evaluating at normal
+        // incidence (cos θ = 1) reads f_d off the model itself, whichever
+        // convention it has.
+        let has_smooth = smooth.kd != Vec3::ZERO || smooth.ks != Vec3::ZERO;
+        KdTerms {
+            f: smooth.eval_cos(Vec3::Z, Vec3::Z),
+            reflectance: smooth.kd + smooth.ks,
+            has_smooth,
+            smooth_weight: crate::bsdf::smooth_pick_weight(smooth, has_smooth),
+        }
+    }
 }
 
 /// The emission of a mesh-light object, for emitter hits.
@@ -239,7 +275,19 @@ impl FastScene {
 fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObject> {
     let object = &scene.objects[index];
     let instance = &object.instance;
-    if instance.motion != Vec3::ZERO || !object.textures.is_empty() {
+    if instance.motion != Vec3::ZERO {
+        return None;
+    }
+    // Textures that change only kd are evaluated per hit by the gather; the
+    // scalar steps skip ids with no texture, and so does the gather.
+    let textured = !object.textures.is_empty();
+    let kd_only = object.textures.iter().all(|&t| {
+        scene
+            .textures
+            .get(t as usize)
+            .is_none_or(|t| crate::texture::decal::changes_only_kd(t.decal))
+    });
+    if !kd_only {
         return None;
     }
     let to_world = (!instance.is_identity()).then_some(instance.object_to_world);
@@ -257,7 +305,7 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
                 stored: None,
             }
         }
-        Shape::Sphere(sphere) if to_world.is_none() => FastShape::Sphere {
+        Shape::Sphere(sphere) if to_world.is_none() && !textured => FastShape::Sphere {
             center: sphere.center,
             radius: sphere.radius,
         },
@@ -285,26 +333,26 @@ fn fast_object(scene: &Scene, lights: &LightSet, index: usize) -> Option<FastObj
         material.absorption_index,
     );
     let diffuse_only = material.specular == Vec3::ZERO && smooth.kind != BrdfKind::TorranceSparrow;
-    // With no glossy part f·cos θ = f_d · cos θ: evaluating at normal incidence
-    // (cos θ = 1) reads f_d off the model itself, whichever convention it has.
-    let f = smooth.eval_cos(Vec3::Z, Vec3::Z);
-    let has_smooth = material.diffuse != Vec3::ZERO || material.specular != Vec3::ZERO;
-    let smooth_weight = crate::bsdf::smooth_pick_weight(&smooth, has_smooth);
+    let terms = KdTerms::of(&smooth);
     let emitter = match lights.light_of_object(index as u32) {
         None => None,
         Some(light) => Some(fast_emitter(lights, light)?),
     };
+    if textured && emitter.is_some() {
+        return None;
+    }
     Some(FastObject {
         shape,
         specular,
-        smooth_weight,
+        smooth_weight: terms.smooth_weight,
         smooth,
         diffuse_only,
-        f,
+        f: terms.f,
         ks: material.specular,
-        reflectance: material.diffuse + material.specular,
-        has_smooth,
+        reflectance: terms.reflectance,
+        has_smooth: terms.has_smooth,
         emitter,
+        textured,
     })
 }
 
