@@ -338,7 +338,7 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             let need = memory::crosscheck_bytes(rays);
             let limit = max_memory.unwrap_or_else(memory::default_limit);
             memory::ensure_fits(format!("crosscheck --rays {rays}"), need, limit)?;
-            crosscheck(&scene, rays, seed)
+            crosscheck(&scene, rays, seed, limit.saturating_sub(need))
         }
         Command::Bench {
             scene,
@@ -352,7 +352,15 @@ fn run(cli: Cli) -> anyhow::Result<i32> {
             let need = memory::bench_bytes(rays);
             let limit = max_memory.unwrap_or_else(memory::default_limit);
             memory::ensure_fits(format!("bench --rays {rays}"), need, limit)?;
-            bench(&scene, backend, traversal, rays, seed, threads)
+            bench(
+                &scene,
+                backend,
+                traversal,
+                rays,
+                seed,
+                threads,
+                limit.saturating_sub(need),
+            )
         }
         Command::Render(args) => render(&args),
         Command::Merge {
@@ -399,9 +407,10 @@ fn compare_images(
     Ok(if bad { 1 } else { 0 })
 }
 
-/// Loads a scene, printing warnings; errors carry `FILE:LINE:COL`.
-fn load_scene(path: &Path, strict: bool) -> anyhow::Result<LoadedScene> {
-    let loaded = scene::load(path, &LoadOptions { strict })?;
+/// Loads a scene, printing warnings; errors carry `FILE:LINE:COL`. Its
+/// images may take `max_memory` bytes (`None`: the default limit).
+fn load_scene(path: &Path, strict: bool, max_memory: Option<u64>) -> anyhow::Result<LoadedScene> {
+    let loaded = scene::load(path, &LoadOptions { strict, max_memory })?;
     for w in &loaded.warnings {
         tell!("warning: {w}");
     }
@@ -409,7 +418,7 @@ fn load_scene(path: &Path, strict: bool) -> anyhow::Result<LoadedScene> {
 }
 
 fn check(path: &Path, strict: bool, output: &OutputArgs) -> anyhow::Result<i32> {
-    let loaded = load_scene(path, strict)?;
+    let loaded = load_scene(path, strict, None)?;
     let cameras: Vec<&CameraDesc> = loaded.scene.cameras.iter().collect();
     plan_outputs(path, &cameras, output, strict)?;
     let _ = write!(std::io::stdout(), "{}", scene::summary(&loaded));
@@ -460,8 +469,8 @@ fn plan_outputs(
     Ok(targets)
 }
 
-fn crosscheck(path: &Path, rays: usize, seed: u64) -> anyhow::Result<i32> {
-    let loaded = load_scene(path, false)?;
+fn crosscheck(path: &Path, rays: usize, seed: u64, limit: u64) -> anyhow::Result<i32> {
+    let loaded = load_scene(path, false, Some(limit))?;
     let scene = &loaded.scene;
     let (shapes, instances) = (&scene.shapes, scene.instances());
     let bvh = accel::build(Backend::Bvh, shapes, &instances)?;
@@ -495,8 +504,9 @@ fn bench(
     rays: usize,
     seed: u64,
     threads: Option<usize>,
+    limit: u64,
 ) -> anyhow::Result<i32> {
-    let loaded = load_scene(path, false)?;
+    let loaded = load_scene(path, false, Some(limit))?;
     let scene = &loaded.scene;
     let backends = match backend {
         Some(b) => vec![b],
@@ -534,7 +544,7 @@ fn build_accel(
 fn render(args: &RenderArgs) -> anyhow::Result<i32> {
     let request = job_request(args);
     let job = crate::job::cli::JobArgs::parse(&request)?;
-    let mut loaded = load_scene(&args.scene, args.strict)?;
+    let mut loaded = load_scene(&args.scene, args.strict, args.max_memory)?;
     if let Some(s) = args.scale {
         anyhow::ensure!(
             s > 0.0 && s.is_finite() && s <= 16.0,

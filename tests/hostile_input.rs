@@ -271,6 +271,92 @@ fn memory_hungry_commands_are_refused_with_the_figure_and_the_limit() {
     assert!(stderr_of(&out).contains("memory limit"), "{}", text(&out));
 }
 
+/// A 4×4 EXR of ones as the OpenEXR library writes it (half floats, ZIP,
+/// one chunk): 344 bytes.
+const SMALL_EXR: &[u8] = b"\x76\x2f\x31\x01\x02\x00\x00\x00\x63\x68\x61\x6e\x6e\x65\x6c\x73\x00\x63\x68\x6c\x69\x73\x74\x00\
+    \x37\x00\x00\x00\x42\x00\x02\x00\x00\x00\x00\x00\x00\x00\x01\x00\x00\x00\x01\x00\x00\x00\x47\x00\
+    \x02\x00\x00\x00\x00\x00\x00\x00\x01\x00\x00\x00\x01\x00\x00\x00\x52\x00\x02\x00\x00\x00\x00\x00\
+    \x00\x00\x01\x00\x00\x00\x01\x00\x00\x00\x00\x63\x6f\x6d\x70\x72\x65\x73\x73\x69\x6f\x6e\x00\x63\
+    \x6f\x6d\x70\x72\x65\x73\x73\x69\x6f\x6e\x00\x01\x00\x00\x00\x03\x64\x61\x74\x61\x57\x69\x6e\x64\
+    \x6f\x77\x00\x62\x6f\x78\x32\x69\x00\x10\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x03\x00\x00\
+    \x00\x03\x00\x00\x00\x64\x69\x73\x70\x6c\x61\x79\x57\x69\x6e\x64\x6f\x77\x00\x62\x6f\x78\x32\x69\
+    \x00\x10\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x03\x00\x00\x00\x03\x00\x00\x00\x6c\x69\x6e\
+    \x65\x4f\x72\x64\x65\x72\x00\x6c\x69\x6e\x65\x4f\x72\x64\x65\x72\x00\x01\x00\x00\x00\x00\x70\x69\
+    \x78\x65\x6c\x41\x73\x70\x65\x63\x74\x52\x61\x74\x69\x6f\x00\x66\x6c\x6f\x61\x74\x00\x04\x00\x00\
+    \x00\x00\x00\x80\x3f\x73\x63\x72\x65\x65\x6e\x57\x69\x6e\x64\x6f\x77\x43\x65\x6e\x74\x65\x72\x00\
+    \x76\x32\x66\x00\x08\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x73\x63\x72\x65\x65\x6e\x57\x69\
+    \x6e\x64\x6f\x77\x57\x69\x64\x74\x68\x00\x66\x6c\x6f\x61\x74\x00\x04\x00\x00\x00\x00\x00\x80\x3f\
+    \x00\x41\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x0f\x00\x00\x00\x78\x5e\x63\xa0\x35\xd8\xef\
+    \x48\x53\x08\x00\xf5\x08\x2f\xc0";
+
+/// `file`'s EXR header made to claim `side × side` texels (its data window
+/// and display window), the file itself unchanged in size.
+fn claim_exr_size(file: &std::path::Path, side: i32) {
+    let mut bytes = std::fs::read(file).unwrap();
+    for name in [&b"dataWindow\0"[..], &b"displayWindow\0"[..]] {
+        let at = bytes.windows(name.len()).position(|w| w == name).unwrap();
+        // name, then the type "box2i\0", the attribute's size (4 bytes), then
+        // xmin, ymin, xmax, ymax.
+        let at = at + name.len() + b"box2i\0".len() + 4;
+        for (k, v) in [0, 0, side - 1, side - 1].into_iter().enumerate() {
+            bytes[at + 4 * k..at + 4 * k + 4].copy_from_slice(&v.to_le_bytes());
+        }
+    }
+    std::fs::write(file, bytes).unwrap();
+}
+
+/// A few hundred bytes of image header can claim a billion texels: the
+/// loader estimates the decoding from the header and refuses it within the
+/// memory limit before allocating (the EXR below once took 12.6 GB and a
+/// minute to fail), naming the file, the figure and the limit; images that
+/// fit load, until together they would not.
+#[test]
+fn image_headers_claiming_more_than_the_memory_limit_are_refused_before_decoding() {
+    let dir = common::temp_dir();
+    std::fs::write(dir.join("env.exr"), SMALL_EXR).unwrap();
+    claim_exr_size(&dir.join("env.exr"), 32768);
+    let scene = dir.join("env.xml");
+    std::fs::write(&scene, env_scene("env.exr")).unwrap();
+    // Within the limit (the default one, on a large machine) the texels are
+    // asked of the system untouched, so the decoder's error costs nothing.
+    let out = ember(&["check", scene.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(stderr_of(&out).contains("env.exr"), "{}", text(&out));
+    let out = ember(&["render", scene.to_str().unwrap(), "--max-memory", "1G"]);
+    let err = stderr_of(&out);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(
+        err.contains("env.exr")
+            && err.contains("32768×32768")
+            && err.contains("16.0 GiB")
+            && err.contains("1.0 GiB")
+            && err.contains("--max-memory"),
+        "{err}"
+    );
+    // Within a budget: a 64×64 8-bit PNG needs about 64² × 10 bytes to
+    // decode (the decoder's RGB buffer, then the texels' mip levels, 4 a
+    // texel) and keeps 64² × 7 (its bytes and the mip levels): a budget of
+    // 64² × 12 holds one, not two; 64² × 18 holds both.
+    write_png(&dir.join("a.png"), 64, 64, &[7u8; 64 * 64 * 3]).unwrap();
+    write_png(&dir.join("b.png"), 64, 64, &[9u8; 64 * 64 * 3]).unwrap();
+    let mut cache = ember::scene::images::ImageCache::with_budget(64 * 64 * 12);
+    let a = cache.get(&dir.join("a.png")).unwrap();
+    assert_eq!(a.texels.get(0), Some(Vec3::splat(7.0)));
+    assert!(
+        cache.get(&dir.join("a.png")).is_ok(),
+        "a cached image costs nothing more"
+    );
+    match cache.get(&dir.join("b.png")) {
+        Ok(_) => panic!("b.png fits a budget one image fills"),
+        Err(err) => assert!(
+            err.contains("b.png") && err.contains("--max-memory"),
+            "{err}"
+        ),
+    }
+    let mut roomy = ember::scene::images::ImageCache::with_budget(64 * 64 * 18);
+    assert!(roomy.get(&dir.join("a.png")).is_ok() && roomy.get(&dir.join("b.png")).is_ok());
+}
+
 #[test]
 fn out_of_range_and_contradictory_flags_are_usage_errors() {
     let scene_path = write_scene(&one_pixel_scene("", ONE_MESH), &[]);

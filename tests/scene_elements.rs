@@ -336,7 +336,14 @@ fn unread_elements_warn_with_location_and_strict_fails() {
     assert!(clamp.contains(&format!("scene.xml:{line}:1:")), "{clamp}");
     assert!(w.iter().any(|m| m.contains("colour")), "{w:?}");
     let p = write_scene(&xml, &[]);
-    let e = load(&p, &LoadOptions { strict: true }).unwrap_err();
+    let e = load(
+        &p,
+        &LoadOptions {
+            strict: true,
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
     assert!(e.message.contains("strict"), "{e}");
 }
 

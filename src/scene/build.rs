@@ -99,7 +99,7 @@ pub fn build(ctx: &mut Ctx<'_>, doc: &Document) -> Result<Scene> {
         ctx.warn(root.pos, "the scene has no camera");
     }
 
-    let mut cache = ImageCache::default();
+    let mut cache = ImageCache::with_budget(ctx.image_budget);
     let textures = TextureTable::read(ctx, root, &mut cache)?;
     let (ambient_light, lights) = read_lights(ctx, root, &textures.images, &mut cache)?;
     let brdfs = read_brdfs(ctx, root)?;

@@ -17,13 +17,39 @@ use std::sync::Arc;
 /// Largest accepted image width or height.
 pub const MAX_IMAGE_SIDE: u32 = 32768;
 
-/// Decoded images by canonical path.
-#[derive(Default)]
+/// Bytes a decoded image may come to keep per texel besides its texels: its
+/// mip levels (floats; together at most a third of the texel count, 12 bytes
+/// each), built when a trilinear texture first reads it.
+const MIP_BYTES_PER_TEXEL: u64 = 4;
+
+/// Decoded images by canonical path, within a memory budget: each file's
+/// decoding is estimated from its header before anything is allocated, and
+/// refused when it would not fit in what the images decoded so far left.
 pub struct ImageCache {
     map: HashMap<PathBuf, Arc<ImageData>>,
+    /// Bytes the images may take in all (the command's `--max-memory`).
+    budget: u64,
+    /// Bytes the decoded images keep (texels and mip levels).
+    used: u64,
+}
+
+impl Default for ImageCache {
+    /// A cache with the default memory limit as its budget.
+    fn default() -> Self {
+        Self::with_budget(crate::memory::default_limit())
+    }
 }
 
 impl ImageCache {
+    /// An empty cache whose images may take `budget` bytes in all.
+    pub fn with_budget(budget: u64) -> Self {
+        ImageCache {
+            map: HashMap::new(),
+            budget,
+            used: 0,
+        }
+    }
+
     /// The decoded image at `path`, decoding it on first use. Errors are plain
     /// messages; the caller adds the scene location.
     pub fn get(&mut self, path: &Path) -> Result<Arc<ImageData>, String> {
@@ -31,7 +57,8 @@ impl ImageCache {
         if let Some(img) = self.map.get(&key) {
             return Ok(img.clone());
         }
-        let img = Arc::new(decode(path)?);
+        let img = Arc::new(decode_within(path, self.budget.saturating_sub(self.used))?);
+        self.used = self.used.saturating_add(kept_bytes(&img));
         self.map.insert(key, img.clone());
         Ok(img)
     }
@@ -73,8 +100,36 @@ impl ImageCache {
     }
 }
 
-/// Decodes one image file, choosing the decoder by extension.
+/// Decodes one image file, choosing the decoder by extension, within the
+/// default memory limit.
 pub fn decode(path: &Path) -> Result<ImageData, String> {
+    decode_within(path, crate::memory::default_limit())
+}
+
+/// Bytes `image` keeps: its texels and, at most, its mip levels.
+fn kept_bytes(image: &ImageData) -> u64 {
+    let texels = image.width as u64 * image.height as u64;
+    (image.texels.bytes() as u64).saturating_add(texels.saturating_mul(MIP_BYTES_PER_TEXEL))
+}
+
+/// Refuses an image of `w × h` texels whose decoding needs `need` bytes
+/// (estimated from its header) when only `budget` are left.
+fn check_budget(path: &Path, (w, h): (u32, u32), need: u64, budget: u64) -> Result<(), String> {
+    if need <= budget {
+        return Ok(());
+    }
+    Err(format!(
+        "image {} ({w}×{h}) needs about {} to decode, and the memory limit leaves {} for images (--max-memory)",
+        path.display(),
+        crate::memory::format_bytes(need),
+        crate::memory::format_bytes(budget)
+    ))
+}
+
+/// [`decode`] with `budget` bytes left for it: a file whose header promises
+/// more than that is refused before its texels are allocated (a few hundred
+/// bytes of EXR header can claim 2^30 texels).
+pub fn decode_within(path: &Path, budget: u64) -> Result<ImageData, String> {
     if let Some(problem) = super::read::not_a_file(path) {
         return Err(format!("image file {} {problem}", path.display()));
     }
@@ -84,9 +139,9 @@ pub fn decode(path: &Path) -> Result<ImageData, String> {
         .unwrap_or("")
         .to_ascii_lowercase();
     if ext == "exr" {
-        decode_exr(path)
+        decode_exr(path, budget)
     } else {
-        decode_with_image(path)
+        decode_with_image(path, budget)
     }
 }
 
@@ -120,26 +175,42 @@ fn check_size(path: &Path, w: u32, h: u32) -> Result<(), String> {
     Ok(())
 }
 
-fn decode_with_image(path: &Path) -> Result<ImageData, String> {
-    let reader = image::ImageReader::open(path)
+fn decode_with_image(path: &Path, budget: u64) -> Result<ImageData, String> {
+    use image::ImageDecoder as _;
+    let mut reader = image::ImageReader::open(path)
         .and_then(|r| r.with_guessed_format())
         .map_err(|e| format!("cannot read image {}: {e}", path.display()))?;
-    let (w, h) = reader
-        .into_dimensions()
-        .map_err(|e| format!("cannot decode image {}: {e}", path.display()))?;
+    // The budget, not the decoder's default 512 MiB, bounds its allocations.
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(MAX_IMAGE_SIDE);
+    limits.max_image_height = Some(MAX_IMAGE_SIDE);
+    limits.max_alloc = Some(budget);
+    reader.limits(limits);
+    let cannot = |e: image::ImageError| format!("cannot decode image {}: {e}", path.display());
+    let decoder = reader.into_decoder().map_err(cannot)?;
+    let (w, h) = decoder.dimensions();
     check_size(path, w, h)?;
-    let img = image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .map_err(|e| format!("cannot read image {}: {e}", path.display()))?
-        .decode()
-        .map_err(|e| format!("cannot decode image {}: {e}", path.display()))?;
+    // The decoder's buffer, then per texel the conversion to RGB, the
+    // texels kept (the RGB bytes themselves for 8-bit files, floats
+    // otherwise) and the mip levels.
+    let per_texel: u64 =
+        match decoder.color_type().bytes_per_pixel() / decoder.color_type().channel_count() {
+            1 => 3,
+            2 => 6 + 12,
+            _ => 12 + 12,
+        } + MIP_BYTES_PER_TEXEL;
+    let need = decoder
+        .total_bytes()
+        .saturating_add((w as u64 * h as u64).saturating_mul(per_texel));
+    check_budget(path, (w, h), need, budget)?;
+    let img = image::DynamicImage::from_decoder(decoder).map_err(cannot)?;
     let hdr = matches!(
         img,
         image::DynamicImage::ImageRgb32F(_) | image::DynamicImage::ImageRgba32F(_)
     );
     let texels = if hdr {
         let rgb = img.into_rgb32f();
-        Texels::Floats(rgb.pixels().map(|p| Vec3::from(p.0)).collect())
+        Texels::Floats(rgb.into_raw())
     } else {
         let is16 = matches!(
             img,
@@ -150,11 +221,9 @@ fn decode_with_image(path: &Path) -> Result<ImageData, String> {
         );
         if is16 {
             let rgb = img.into_rgb16();
-            Texels::Floats(
-                rgb.pixels()
-                    .map(|p| Vec3::new(p.0[0] as f32, p.0[1] as f32, p.0[2] as f32) / 257.0)
-                    .collect(),
-            )
+            rgb.pixels()
+                .map(|p| Vec3::new(p.0[0] as f32, p.0[1] as f32, p.0[2] as f32) / 257.0)
+                .collect()
         } else {
             Texels::Bytes(img.into_rgb8().into_raw())
         }
@@ -168,8 +237,25 @@ fn decode_with_image(path: &Path) -> Result<ImageData, String> {
     })
 }
 
-fn decode_exr(path: &Path) -> Result<ImageData, String> {
+fn decode_exr(path: &Path, budget: u64) -> Result<ImageData, String> {
     use exr::prelude::*;
+    // The largest layer the header declares: the one read is no larger.
+    let meta = exr::meta::MetaData::read_from_file(path, false)
+        .map_err(|e| format!("cannot decode EXR {}: {e}", path.display()))?;
+    let (w, h) = meta
+        .headers
+        .iter()
+        .map(|h| h.layer_size)
+        .max_by_key(|s| s.0 as u64 * s.1 as u64)
+        .map_or((0, 0), |s| (s.0, s.1));
+    let (w, h) = (
+        u32::try_from(w).unwrap_or(u32::MAX),
+        u32::try_from(h).unwrap_or(u32::MAX),
+    );
+    check_size(path, w, h)?;
+    // Float texels and their mip levels.
+    let need = (w as u64 * h as u64).saturating_mul(12 + MIP_BYTES_PER_TEXEL);
+    check_budget(path, (w, h), need, budget)?;
     let image = read_first_rgba_layer_from_file(
         path,
         |size: Vec2<usize>, _: &RgbaChannels| {
@@ -180,14 +266,16 @@ fn decode_exr(path: &Path) -> Result<ImageData, String> {
             } else {
                 0
             };
-            (size.0, vec![glam::Vec3::ZERO; n])
+            // Zeroed floats come from the system untouched (`calloc`): a
+            // header that lies about the size costs no memory until the
+            // decoder finds the texels missing.
+            (size.0, vec![0.0f32; 3 * n])
         },
-        |px: &mut (usize, Vec<glam::Vec3>),
-         pos: Vec2<usize>,
-         (r, g, b, _a): (f32, f32, f32, f32)| {
+        |px: &mut (usize, Vec<f32>), pos: Vec2<usize>, (r, g, b, _a): (f32, f32, f32, f32)| {
             let (w, data) = px;
-            if let Some(t) = data.get_mut(pos.1 * *w + pos.0) {
-                *t = glam::Vec3::new(r, g, b);
+            let at = 3 * (pos.1 * *w + pos.0);
+            if let Some(t) = data.get_mut(at..at + 3) {
+                t.copy_from_slice(&[r, g, b]);
             }
         },
     )

@@ -15,6 +15,9 @@ pub const MAX_SCENE_BYTES: u64 = 1 << 30;
 pub struct LoadOptions {
     /// Treat warnings (unread elements/attributes) as errors.
     pub strict: bool,
+    /// Bytes the scene's decoded images may take in all (`--max-memory`;
+    /// `None`: [`memory::default_limit`](crate::memory::default_limit)).
+    pub max_memory: Option<u64>,
 }
 
 /// A loaded scene and the warnings the loader collected.
@@ -38,7 +41,7 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<LoadedScene, SceneErro
         "obj" | "ply" => super::bare::load_bare(path)?,
         _ => {
             let src = read_text(path)?;
-            load_str(path, &src)?
+            load_str_with(path, &src, options)?
         }
     };
     if options.strict
@@ -60,8 +63,17 @@ pub fn load(path: &Path, options: &LoadOptions) -> Result<LoadedScene, SceneErro
 
 /// Loads a scene from XML text; `path` locates messages and relative assets.
 pub fn load_str(path: &Path, src: &str) -> Result<LoadedScene, SceneError> {
+    load_str_with(path, src, &LoadOptions::default())
+}
+
+/// [`load_str`] with `options.max_memory` bounding the decoded images
+/// (`options.strict` is [`load`]'s).
+fn load_str_with(path: &Path, src: &str, options: &LoadOptions) -> Result<LoadedScene, SceneError> {
     let doc = Document::parse(path, src)?;
     let mut ctx = Ctx::new(&doc);
+    ctx.image_budget = options
+        .max_memory
+        .unwrap_or_else(crate::memory::default_limit);
     let scene = super::build::build(&mut ctx, &doc)?;
     super::validate::validate(&scene).map_err(|message| SceneError {
         location: whole_file(path),

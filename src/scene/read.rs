@@ -13,6 +13,8 @@ pub struct Ctx<'d> {
     /// The scene file's folder: relative asset paths resolve against it.
     pub dir: PathBuf,
     pub warnings: Vec<Warning>,
+    /// Bytes the scene's decoded images may take in all.
+    pub image_budget: u64,
 }
 
 pub type Result<T> = std::result::Result<T, SceneError>;
@@ -24,6 +26,7 @@ impl<'d> Ctx<'d> {
             doc,
             dir,
             warnings: Vec::new(),
+            image_budget: crate::memory::default_limit(),
         }
     }
 

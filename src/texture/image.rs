@@ -97,13 +97,14 @@ impl<'a> Level<'a> {
 #[derive(Debug)]
 pub struct MipChain {
     image: Arc<ImageData>,
-    levels: Vec<(u32, u32, Vec<Vec3>)>,
+    /// Width, height and texels (three floats each) of each level.
+    levels: Vec<(u32, u32, Vec<f32>)>,
 }
 
 impl MipChain {
     /// Builds the pyramid of `image` (empty for an empty image).
     pub fn build(image: Arc<ImageData>) -> Self {
-        let mut levels: Vec<(u32, u32, Vec<Vec3>)> = Vec::new();
+        let mut levels: Vec<(u32, u32, Vec<f32>)> = Vec::new();
         if let Some(l0) = Level::of(&image) {
             let (mut w, mut h) = (l0.width, l0.height);
             let mut prev: Vec<Vec3> = (0..(w * h) as usize).map(|i| l0.texels.at(i)).collect();
@@ -120,7 +121,7 @@ impl MipChain {
                         next.push(s * 0.25);
                     }
                 }
-                levels.push((nw, nh, next.clone()));
+                levels.push((nw, nh, next.iter().flat_map(|t| t.to_array()).collect()));
                 prev = next;
                 (w, h) = (nw, nh);
             }

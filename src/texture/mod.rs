@@ -34,19 +34,22 @@ pub enum Texels {
     /// memory of floats, so more of a large texture stays in cache: Veach
     /// Ajar's five JPEGs take 29 MB instead of 117 MB.
     Bytes(Vec<u8>),
-    /// Everything else (EXR, HDR, 16-bit images scaled to 0–255).
-    Floats(Vec<Vec3>),
+    /// Everything else (EXR, HDR, 16-bit images scaled to 0–255): R, G, B
+    /// floats per texel. Flat floats rather than `Vec3`s, so that a buffer
+    /// made for a file's declared size is zeroed lazily by the system and a
+    /// header that lies about the size costs no memory until texels arrive.
+    Floats(Vec<f32>),
 }
 
 impl From<Vec<Vec3>> for Texels {
     fn from(texels: Vec<Vec3>) -> Self {
-        Texels::Floats(texels)
+        texels.into_iter().collect()
     }
 }
 
 impl FromIterator<Vec3> for Texels {
     fn from_iter<I: IntoIterator<Item = Vec3>>(iter: I) -> Self {
-        Texels::Floats(iter.into_iter().collect())
+        Texels::Floats(iter.into_iter().flat_map(|t| t.to_array()).collect())
     }
 }
 
@@ -96,7 +99,8 @@ impl Texels {
 pub enum TexelSlice<'a> {
     /// Three bytes a texel.
     Bytes(&'a [u8]),
-    Floats(&'a [Vec3]),
+    /// Three floats a texel.
+    Floats(&'a [f32]),
 }
 
 impl<'a> TexelSlice<'a> {
@@ -105,7 +109,7 @@ impl<'a> TexelSlice<'a> {
     pub fn len(&self) -> usize {
         match self {
             TexelSlice::Bytes(b) => b.len() / 3,
-            TexelSlice::Floats(f) => f.len(),
+            TexelSlice::Floats(f) => f.len() / 3,
         }
     }
 
@@ -133,7 +137,10 @@ impl<'a> TexelSlice<'a> {
                 let t = &b[3 * i..3 * i + 3];
                 Vec3::new(t[0] as f32, t[1] as f32, t[2] as f32)
             }
-            TexelSlice::Floats(f) => f[i],
+            TexelSlice::Floats(f) => {
+                let t = &f[3 * i..3 * i + 3];
+                Vec3::new(t[0], t[1], t[2])
+            }
         }
     }
 }

@@ -121,7 +121,7 @@ fn byte_and_float_images(w: u32, h: u32) -> (Arc<ImageData>, Arc<ImageData>) {
             hdr: false,
         })
     };
-    (image(Texels::Bytes(bytes)), image(Texels::Floats(floats)))
+    (image(Texels::Bytes(bytes)), image(floats.into()))
 }
 
 #[test]
