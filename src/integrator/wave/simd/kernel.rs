@@ -10,8 +10,8 @@
 //! What differs is rounding: sine and cosine come from a polynomial, and
 //! `1/√x` is computed exactly rather than from the hardware estimate.
 //!
-//! Light sampling picks and samples one light per lane with the scalar
-//! `LightSet::sample_one` (any kind of light), between the vector stages.
+//! Light sampling picks one light per lane and samples mesh, area and sphere
+//! lights lane-wise, every other kind with its scalar `LightSet::sample_li`.
 
 use super::tables::{FastObject, FastScene, FastSpecular, KdTerms};
 use crate::bsdf::SamplingStrategy;
@@ -472,8 +472,9 @@ impl LightLanes {
 
 /// Picks one light per lane ∝ power (`LightSet::pick`) and samples it:
 /// mesh lights lane-wise (`MeshLight::sample`: a triangle ∝ area, a uniform
-/// point in it), sphere lights seen from outside too
-/// ([`sphere_cone_lanes`]), every other kind with its scalar `sample_li`.
+/// point in it), area lights ([`area_sample_lanes`]) and sphere lights seen
+/// from outside too ([`sphere_cone_lanes`]), every other kind with its
+/// scalar `sample_li`.
 #[inline(always)]
 fn sample_lights(
     s: &SurfaceLanes,
@@ -514,6 +515,15 @@ fn sample_lights(
             ur = these.select(u, ur);
             inv_area = these.select(F32s::splat(1.0 / m.area), inv_area);
             two_sided = two_sided | (these & Mask::splat(m.two_sided));
+            continue;
+        }
+        if let Some(Light::Area(area)) = lights.get(light) {
+            let t = area_sample_lanes(s.p, ux, uy, area, these);
+            out.wi = these.select3(t.wi, out.wi);
+            out.li = these.select3(V3s::from_vec3(area.radiance), out.li);
+            out.distance = these.select(t.distance, out.distance);
+            out.pdf = these.select(t.pdf, out.pdf);
+            out.sampled = out.sampled | t.ok;
             continue;
         }
         let mut scalar = these;
@@ -621,6 +631,45 @@ pub(super) fn triangle_sample_lanes(
     let su = ur.sqrt();
     let (b1, b2) = (1.0 - su, uy * su);
     let target = q[0].scale(1.0 - b1 - b2) + q[1].scale(b1) + q[2].scale(b2);
+    point_sample_lanes(p, target, qn, inv_area, two_sided, lanes)
+}
+
+/// `AreaLight::sample` for the lanes `lanes` at points `p`: the point
+/// `center + (ux − ½)·edge_u + (uy − ½)·edge_v` of the parallelogram, seen
+/// from `p` (both faces emit).
+#[inline(always)]
+pub(super) fn area_sample_lanes(
+    p: V3s,
+    ux: F32s,
+    uy: F32s,
+    light: &crate::light::area::AreaLight,
+    lanes: Mask,
+) -> ShapeSampleLanes {
+    let target = V3s::from_vec3(light.center)
+        + V3s::from_vec3(light.edge_u).scale(ux - 0.5)
+        + V3s::from_vec3(light.edge_v).scale(uy - 0.5);
+    point_sample_lanes(
+        p,
+        target,
+        V3s::from_vec3(light.normal),
+        F32s::splat(1.0 / light.area),
+        Mask::splat(true),
+        lanes,
+    )
+}
+
+/// `ShapeSample::from_area` for the lanes `lanes`: the light's point `target`
+/// (unit normal `n`, area density `inv_area`) seen from `p`; `ok` also needs
+/// the light to face `p` unless `two_sided`.
+#[inline(always)]
+fn point_sample_lanes(
+    p: V3s,
+    target: V3s,
+    qn: V3s,
+    inv_area: F32s,
+    two_sided: Mask,
+    lanes: Mask,
+) -> ShapeSampleLanes {
     let d = target - p;
     let d2 = d.length_squared();
     let inv_distance = 1.0 / d2.sqrt();
