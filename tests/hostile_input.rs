@@ -352,6 +352,26 @@ fn image_headers_claiming_more_than_the_memory_limit_are_refused_before_decoding
     }
     let mut roomy = ember::scene::images::ImageCache::with_budget(64 * 64 * 18);
     assert!(roomy.get(&dir.join("a.png")).is_ok() && roomy.get(&dir.join("b.png")).is_ok());
+    // A JPEG cut short whose header claims 32768² texels: the decoder would
+    // spend half a minute and 3 GB filling the missing part with grey.
+    let mut jpeg = Vec::new();
+    image::RgbImage::from_pixel(64, 64, image::Rgb([200, 100, 50]))
+        .write_to(
+            &mut std::io::Cursor::new(&mut jpeg),
+            image::ImageFormat::Jpeg,
+        )
+        .unwrap();
+    let sof = jpeg.windows(2).position(|w| w == [0xFF, 0xC0]).unwrap();
+    // Marker, length (2 bytes), precision (1), then height and width.
+    jpeg[sof + 5..sof + 9].copy_from_slice(&[0x80, 0x00, 0x80, 0x00]);
+    std::fs::write(dir.join("big.jpg"), &jpeg).unwrap();
+    match ember::scene::images::ImageCache::default().get(&dir.join("big.jpg")) {
+        Ok(_) => panic!("a {}-byte JPEG decoded as 32768×32768", jpeg.len()),
+        Err(err) => assert!(
+            err.contains("32768×32768") && err.contains("truncated"),
+            "{err}"
+        ),
+    }
 }
 
 #[test]

@@ -126,6 +126,33 @@ fn check_budget(path: &Path, (w, h): (u32, u32), need: u64, budget: u64) -> Resu
     ))
 }
 
+/// Decoded bytes any image file may come to without question (the image
+/// decoder's own default cap).
+const DECODE_CAP: u64 = 512 << 20;
+
+/// Decoded bytes per byte of file beyond [`DECODE_CAP`]: deflate (PNG) packs
+/// at most 1032 bytes into one and JPEG needs a few bits for every 8×8
+/// block, so a complete file is never short of this; a truncated one
+/// claiming a huge image would otherwise be decoded, its missing part as
+/// grey, for tens of seconds.
+const DECODED_BYTES_PER_FILE_BYTE: u64 = 1024;
+
+/// Refuses a file of `w × h` texels decoding to `decoded` bytes when the
+/// file is far too short to hold them ([`DECODED_BYTES_PER_FILE_BYTE`]).
+fn check_plausible(path: &Path, (w, h): (u32, u32), decoded: u64) -> Result<(), String> {
+    let file = std::fs::metadata(path).map_or(0, |m| m.len());
+    let cap = DECODE_CAP.max(file.saturating_mul(DECODED_BYTES_PER_FILE_BYTE));
+    if decoded <= cap {
+        return Ok(());
+    }
+    Err(format!(
+        "image {} claims {w}×{h} texels ({} decoded) but the file holds only {}: truncated or not an image",
+        path.display(),
+        crate::memory::format_bytes(decoded),
+        crate::memory::format_bytes(file)
+    ))
+}
+
 /// [`decode`] with `budget` bytes left for it: a file whose header promises
 /// more than that is refused before its texels are allocated (a few hundred
 /// bytes of EXR header can claim 2^30 texels).
@@ -203,6 +230,7 @@ fn decode_with_image(path: &Path, budget: u64) -> Result<ImageData, String> {
         .total_bytes()
         .saturating_add((w as u64 * h as u64).saturating_mul(per_texel));
     check_budget(path, (w, h), need, budget)?;
+    check_plausible(path, (w, h), decoder.total_bytes())?;
     let img = image::DynamicImage::from_decoder(decoder).map_err(cannot)?;
     let hdr = matches!(
         img,
