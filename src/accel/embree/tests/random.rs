@@ -248,11 +248,6 @@ fn queries_from_several_rayon_threads_agree_with_serial() {
     assert_eq!(remote, serial[0].0);
 }
 
-/// Batches (`intersect_batch` / `occluded_batch`, coherent or not, including
-/// a partial last packet and rays Embree must never see) answer exactly what
-/// the single-ray queries answer, on both traversal modes. (This scene, with
-/// spheres, is also the one on which Debian's `rtcOccluded16` first hung with
-/// the coherent flag; see `packet.rs` and `tests::packets`.)
 /// A packet's answer against a single ray's: the same object and triangle,
 /// and t, u, v within packet kernels' rounding of the last bits.
 fn same_hit(packet: Option<Hit>, single: Option<Hit>) -> bool {
@@ -270,6 +265,11 @@ fn same_hit(packet: Option<Hit>, single: Option<Hit>) -> bool {
     }
 }
 
+/// Batches (`intersect_batch` / `occluded_batch`, coherent or not, including
+/// a partial last packet and rays Embree must never see) answer exactly what
+/// the single-ray queries answer, on both traversal modes. (This scene, with
+/// spheres, is also the one on which Debian's `rtcOccluded16` first hung with
+/// the coherent flag; see `packet.rs` and `tests::packets`.)
 #[test]
 fn packets_agree_with_single_rays() {
     let (shapes, instances) = mixed_scene();
