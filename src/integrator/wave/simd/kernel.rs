@@ -211,9 +211,7 @@ impl VertexLanes {
             self.absorbs.set(i, false);
         }
     }
-}
 
-impl VertexLanes {
     /// Lane `i` (set by [`set_object`](Self::set_object) to textured object
     /// `o`) has diffuse coefficient `kd` at its hit: every number the object's
     /// `kd` decided is replaced by this one's, as the scalar steps build the

@@ -200,7 +200,8 @@ fn set_hit_geometry(
 }
 
 /// The diffuse coefficient at `hit` on textured mesh `object`: the
-/// material's, changed by each of the object's textures in order, read at
+/// material's (the table's model holds it), changed by each of the object's
+/// textures in order, read at
 /// the finest level as the path tracer's hits read them (`surface_at`).
 /// `None` when the hit's triangle cannot be read (the lane then stays
 /// inactive, for the scalar steps).
@@ -217,8 +218,7 @@ fn textured_kd(
     };
     let (uv, p_object) = mesh_texture_point(mesh, hit.prim, hit.u, hit.v)?;
     let scene_object = ctx.scene.objects.get(hit.object as usize)?;
-    let material = ctx.scene.materials.get(scene_object.material as usize)?;
-    let mut kd = material.diffuse;
+    let mut kd = object.smooth.kd;
     for &t in &scene_object.textures {
         // The other admitted mode (`replace_background`) does nothing at a hit.
         if let Some(texture) = ctx.scene.textures.get(t as usize)
