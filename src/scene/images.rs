@@ -57,7 +57,7 @@ impl ImageCache {
         if let Some(img) = self.map.get(&key) {
             return Ok(img.clone());
         }
-        let img = Arc::new(decode_within(path, self.budget.saturating_sub(self.used))?);
+        let img = Arc::new(decode(path, self.budget.saturating_sub(self.used))?);
         self.used = self.used.saturating_add(kept_bytes(&img));
         self.map.insert(key, img.clone());
         Ok(img)
@@ -98,12 +98,6 @@ impl ImageCache {
     pub fn is_empty(&self) -> bool {
         self.map.is_empty()
     }
-}
-
-/// Decodes one image file, choosing the decoder by extension, within the
-/// default memory limit.
-pub fn decode(path: &Path) -> Result<ImageData, String> {
-    decode_within(path, crate::memory::default_limit())
 }
 
 /// Bytes `image` keeps: its texels and, at most, its mip levels.
@@ -153,10 +147,11 @@ fn check_plausible(path: &Path, (w, h): (u32, u32), decoded: u64) -> Result<(), 
     ))
 }
 
-/// [`decode`] with `budget` bytes left for it: a file whose header promises
-/// more than that is refused before its texels are allocated (a few hundred
-/// bytes of EXR header can claim 2^30 texels).
-pub fn decode_within(path: &Path, budget: u64) -> Result<ImageData, String> {
+/// Decodes one image file, choosing the decoder by extension, with `budget`
+/// bytes left for it: a file whose header promises more than that is
+/// refused before its texels are allocated (a few hundred bytes of EXR
+/// header can claim 2^30 texels).
+pub fn decode(path: &Path, budget: u64) -> Result<ImageData, String> {
     if let Some(problem) = super::read::not_a_file(path) {
         return Err(format!("image file {} {problem}", path.display()));
     }
