@@ -374,6 +374,47 @@ fn image_headers_claiming_more_than_the_memory_limit_are_refused_before_decoding
     }
 }
 
+/// An environment light's own copy of its image and its sampling tables
+/// (28 bytes a texel at their peak) count against the memory limit with the
+/// images: a 256² PNG that fits alone is refused as an environment light
+/// whose tables would not, naming the light and the limit.
+#[test]
+fn environment_light_tables_count_against_the_memory_limit() {
+    let dir = common::temp_dir();
+    write_png(&dir.join("sky.png"), 256, 256, &[90u8; 256 * 256 * 3]).unwrap();
+    let scene = dir.join("sky.xml");
+    std::fs::write(&scene, env_scene("sky.png")).unwrap();
+    let with_limit = |bytes: u64| {
+        load(
+            &scene,
+            &LoadOptions {
+                max_memory: Some(bytes),
+                ..LoadOptions::default()
+            },
+        )
+    };
+    // The image keeps 256² × 7 bytes; the light's tables need 256² × 28 more.
+    match with_limit(2 << 20) {
+        Ok(_) => panic!("a 2 MiB limit held the image and the light's 1.8 MB of tables"),
+        Err(e) => {
+            let e = e.to_string();
+            assert!(
+                e.contains("SphericalDirectionalLight")
+                    && e.contains("sky.png")
+                    && e.contains("--max-memory"),
+                "{e}"
+            );
+        }
+    }
+    let loaded = with_limit(3 << 20).unwrap();
+    let lights = LightSet::new(&loaded.scene.lights, &[]);
+    let le = lights.environment_le(Vec3::Y);
+    assert!(
+        (le - Vec3::splat(90.0 / 255.0)).abs().max_element() < 1e-6,
+        "{le}"
+    );
+}
+
 #[test]
 fn out_of_range_and_contradictory_flags_are_usage_errors() {
     let scene_path = write_scene(&one_pixel_scene("", ONE_MESH), &[]);

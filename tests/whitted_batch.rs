@@ -9,13 +9,14 @@
 
 mod common;
 
-use common::hand_built::{add, add_emitters, empty_scene, local_lights, quad, sky};
+use common::hand_built::{add, add_emitters, empty_scene, local_lights, patterned_sky, quad, sky};
 use ember::accel::{self, Backend};
 use ember::bsdf::{BrdfKind, BrdfParams};
 use ember::camera::{Camera, CameraDesc};
 use ember::geometry::{Ray, Shape, Sphere};
 use ember::integrator::whitted::Whitted;
 use ember::integrator::{Integrator, IntegratorDesc, RenderContext, RenderStats};
+use ember::light::EnvMapping;
 use ember::material::{Material, MaterialKind};
 use ember::math::Rng;
 use ember::render::scene_lights;
@@ -529,16 +530,25 @@ fn lanes_scene(depth: u32, inside: bool) -> Scene {
 
 /// The batch as renders run it (SIMD lanes on) against the reference, per
 /// sample up to the lanes' rounding, on the lanes' scenes with and without
-/// culled back faces; the lanes shade a good share of the camera vertices
-/// (the rest see textured, specular or emissive objects, or nothing).
+/// culled back faces, and under a lat-long and a probe sky; the lanes shade
+/// a good share of the camera vertices (the rest see textured, specular or
+/// emissive objects, or nothing).
 fn lanes_match_reference(backend: Backend) {
-    for (name, inside, culling) in [
-        ("lanes", false, false),
-        ("lanes, inside a sphere light", true, false),
-        ("lanes, culled", false, true),
+    for (name, inside, culling, sky) in [
+        ("lanes", false, false, None),
+        ("lanes, inside a sphere light", true, false, None),
+        ("lanes, culled", false, true, None),
+        (
+            "lanes, lat-long sky",
+            false,
+            false,
+            Some(EnvMapping::LatLong),
+        ),
+        ("lanes, probe sky", false, false, Some(EnvMapping::Probe)),
     ] {
         let mut s = lanes_scene(4, inside);
         s.backface_culling = culling;
+        s.lights.extend(sky.map(|m| patterned_sky(20.0, m)));
         add_back_facing_quad(&mut s);
         let rays = rays(600);
         let t = trace_both_with(&s, backend, &Whitted::new(None), &rays, true);

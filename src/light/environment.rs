@@ -9,9 +9,18 @@
 //! direction `(x/r · sin πr, y/r · sin πr, cos πr)`; `dω = 4π sin(πr)/r du dv`.
 
 use super::{EnvMapping, LightSample, LightSource};
+use crate::math::lanes::{F32s, LANES, Mask, V3s};
 use crate::math::{Distribution2D, PI, luminance};
 use crate::texture::ImageData;
 use glam::{Vec2, Vec3};
+
+/// Bytes an environment light keeps per texel of its image: its radiance copy
+/// (12) and its distribution's weights, CDF and guide table (4 each).
+pub const KEPT_BYTES_PER_TEXEL: u64 = 24;
+
+/// Bytes an environment light needs per texel at its peak, while it builds its
+/// distribution: what it keeps and the weights it starts from (4).
+pub const PEAK_BYTES_PER_TEXEL: u64 = KEPT_BYTES_PER_TEXEL + 4;
 
 /// An environment light; radiances are the image's texel values × `scale`.
 /// The scene loader folds the 1/255 of 8-bit images into `scale`
@@ -104,6 +113,56 @@ impl EnvironmentLight {
         pdf.is_finite().then(|| (w, self.texel(uv), pdf))
     }
 
+    /// [`sample`](Self::sample) for each lane, `(u.x, u.y)` = `(ux, uy)`:
+    /// the same point of the image ([`Distribution2D::sample_lanes`] gives
+    /// the scalar ones to the bit); a lat-long map's direction from the lanes' polynomial sine
+    /// and cosine (so rounding differs from `sample`'s), a probe's by the
+    /// scalar formulas per lane. `ok`: the lanes of `mask` with a sample of
+    /// nonzero radiance and finite positive pdf.
+    ///
+    /// Every lane's table and texel reads are independent of the others', so
+    /// their cache misses overlap: in the scalar sample, one search's
+    /// dependent misses after another's are most of the cost.
+    #[inline(always)]
+    pub fn sample_lanes(&self, ux: F32s, uy: F32s, mask: Mask) -> EnvSampleLanes {
+        let (u, v, pdf_uv) = self.dist.sample_lanes(ux, uy);
+        let mut li = V3s::splat(0.0);
+        for k in 0..LANES {
+            li.set_lane(k, self.texel(Vec2::new(u.0[k], v.0[k])));
+        }
+        let (wi, jac, mapped) = match self.mapping {
+            EnvMapping::LatLong => {
+                let (st, ct) = (v * PI).sin_cos();
+                let (sp, cp) = (F32s::splat(PI) - u * (2.0 * PI)).sin_cos();
+                let wi = V3s {
+                    x: st * cp,
+                    y: ct,
+                    z: st * sp,
+                };
+                let jac = (wi.x * wi.x + wi.z * wi.z).sqrt() * (2.0 * PI * PI);
+                (wi, jac, mask)
+            }
+            EnvMapping::Probe => {
+                let (mut wi, mut jac, mut mapped) = (V3s::splat(0.0), F32s::splat(0.0), mask);
+                for k in mask.lanes() {
+                    match uv_to_dir(self.mapping, Vec2::new(u.0[k], v.0[k])) {
+                        Some(d) => {
+                            wi.set_lane(k, d);
+                            jac.0[k] = jacobian_dir(self.mapping, d);
+                        }
+                        None => mapped.set(k, false),
+                    }
+                }
+                (wi, jac, mapped)
+            }
+        };
+        let zero = F32s::splat(0.0);
+        let pdf = pdf_uv / jac;
+        let black = li.x.eq(zero) & li.y.eq(zero) & li.z.eq(zero);
+        let ok = mapped & jac.gt(F32s::splat(1e-7)) & pdf_uv.gt(zero) & pdf.is_finite() & !black;
+        EnvSampleLanes { wi, li, pdf, ok }
+    }
+
     /// Solid-angle pdf of `sample` producing `w`.
     pub fn pdf(&self, w: Vec3) -> f32 {
         let Some(uv) = dir_to_uv(self.mapping, w) else {
@@ -117,6 +176,18 @@ impl EnvironmentLight {
             .pdf(uv.clamp(Vec2::ZERO, Vec2::splat(1.0 - f32::EPSILON)))
             / j
     }
+}
+
+/// One environment light sample per lane ([`EnvironmentLight::sample_lanes`]).
+pub struct EnvSampleLanes {
+    /// Unit directions towards the light.
+    pub wi: V3s,
+    /// Radiance arriving along `wi`.
+    pub li: V3s,
+    /// Solid-angle densities.
+    pub pdf: F32s,
+    /// Lanes with a usable sample.
+    pub ok: Mask,
 }
 
 impl LightSource for EnvironmentLight {

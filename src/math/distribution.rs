@@ -5,11 +5,20 @@ use glam::Vec2;
 
 /// Piecewise-constant density on [0, 1) with one bin per input weight.
 /// Negative or non-finite weights count as zero; an all-zero input becomes uniform.
+///
+/// Sampling inverts the CDF. A guide table (the cutpoint method) narrows the
+/// search to the bins of one of `2^k ≤ n` equal cells of `u`, so that a
+/// sample usually costs one or two probes rather than `log₂ n` dependent,
+/// mispredicted ones; it finds the same bin a binary search over the whole
+/// CDF finds, so samples are unchanged to the bit.
 #[derive(Clone, Debug)]
 pub struct Distribution1D {
     func: Vec<f32>,
     cdf: Vec<f32>,
     integral: f32,
+    /// `guide[g]` = the bin a whole-CDF search finds for `u = g / cells`,
+    /// for `g` in `0..=cells` (`cells = guide.len() − 1`, a power of two).
+    guide: Vec<u32>,
 }
 
 impl Distribution1D {
@@ -39,10 +48,12 @@ impl Distribution1D {
             }
         }
         cdf[n] = 1.0;
+        let guide = guide_table(&cdf);
         Distribution1D {
             func,
             cdf,
             integral,
+            guide,
         }
     }
 
@@ -59,29 +70,57 @@ impl Distribution1D {
         self.integral
     }
 
-    /// Bin index for `u` in [0, 1), found by binary search on the CDF.
+    /// Bin index for `u` in [0, 1): the largest `i < n` with `cdf[i] ≤ u`,
+    /// then past any zero-weight bins. The guide table brackets it; any `u`,
+    /// NaN and out-of-range ones included, gives what [`search`] over the
+    /// whole CDF gives.
     fn find(&self, u: f32) -> usize {
+        let (lo, hi) = self.bracket(u);
+        self.skip_zero_bins(search(&self.cdf, u, lo, hi))
+    }
+
+    /// The guide table's bracket `lo..hi` for `u`: `search` over it finds
+    /// what it finds over the whole CDF.
+    #[inline(always)]
+    fn bracket(&self, u: f32) -> (usize, usize) {
+        if !(u >= 0.0) {
+            // The whole-CDF search stops at bin 0 for these (no `cdf[i] ≤ u`).
+            return (0, 1);
+        }
         let n = self.func.len();
-        // Largest i with cdf[i] <= u, skipping zero-width bins.
-        let mut lo = 0usize;
-        let mut hi = n;
-        while lo + 1 < hi {
-            let mid = (lo + hi) / 2;
-            if self.cdf[mid] <= u {
-                lo = mid
-            } else {
-                hi = mid
-            }
+        let cells = self.guide.len() - 1;
+        // `cells` is a power of two, so `u · cells` is exact and the cell's
+        // start `g / cells` is at most `u`: its bin is a lower bound, the next
+        // cell's start's bin an upper one (the CDF is monotone; `u ≥ 1` is
+        // clamped into the last cell, whose upper bound is bin `n − 1`).
+        let g = ((u * cells as f32) as usize).min(cells - 1);
+        let (lo, hi) = (self.guide[g] as usize, self.guide[g + 1] as usize);
+        (lo, (hi + 1).min(n))
+    }
+
+    /// `i`, or the first bin after it with a nonzero weight (the last bin if none).
+    fn skip_zero_bins(&self, mut i: usize) -> usize {
+        while i + 1 < self.func.len() && self.func[i] == 0.0 {
+            i += 1;
         }
-        while lo + 1 < n && self.func[lo] == 0.0 {
-            lo += 1;
-        }
-        lo
+        i
     }
 
     /// Continuous sample: `(x in [0,1), pdf(x), bin)`; the pdf is with respect to x.
     pub fn sample_continuous(&self, u: f32) -> (f32, f32, usize) {
-        let i = self.find(u);
+        self.continuous_in(self.find(u), u)
+    }
+
+    /// [`sample_continuous`](Self::sample_continuous) for each lane, to the
+    /// bit: `(x, pdf, bin)`.
+    #[inline(always)]
+    pub fn sample_continuous_lanes(&self, u: F32s) -> (F32s, F32s, [u32; LANES]) {
+        continuous_lanes(&[self; LANES], u)
+    }
+
+    /// The continuous sample of `u` in bin `i` (`find(u)`).
+    #[inline(always)]
+    fn continuous_in(&self, i: usize, u: f32) -> (f32, f32, usize) {
         let width = self.cdf[i + 1] - self.cdf[i];
         let du = if width > 0.0 {
             ((u - self.cdf[i]) / width).clamp(0.0, 1.0)
@@ -110,6 +149,73 @@ impl Distribution1D {
         let i = ((x * n as f32) as usize).min(n - 1);
         self.func[i] / self.integral
     }
+}
+
+/// `dists[k].sample_continuous(u[k])` for each lane `k`, to the bit.
+///
+/// The lanes search in lock step, one probe each per pass, so that their
+/// loads (each lane's table may be a different one, and out of cache) are
+/// in flight together rather than one lane's after another's.
+#[inline(always)]
+fn continuous_lanes(dists: &[&Distribution1D; LANES], u: F32s) -> (F32s, F32s, [u32; LANES]) {
+    let mut lo = [0usize; LANES];
+    let mut hi = [0usize; LANES];
+    for k in 0..LANES {
+        (lo[k], hi[k]) = dists[k].bracket(u.0[k]);
+    }
+    let mut open = true;
+    while open {
+        open = false;
+        for k in 0..LANES {
+            // `search`'s step.
+            if lo[k] + 1 < hi[k] {
+                let mid = (lo[k] + hi[k]) / 2;
+                if dists[k].cdf[mid] <= u.0[k] {
+                    lo[k] = mid
+                } else {
+                    hi[k] = mid
+                }
+                open = true;
+            }
+        }
+    }
+    let (mut x, mut pdf, mut bin) = (F32s::splat(0.0), F32s::splat(0.0), [0u32; LANES]);
+    for k in 0..LANES {
+        let i = dists[k].skip_zero_bins(lo[k]);
+        let (xk, pk, ik) = dists[k].continuous_in(i, u.0[k]);
+        (x.0[k], pdf.0[k], bin[k]) = (xk, pk, ik as u32);
+    }
+    (x, pdf, bin)
+}
+
+/// The largest `i` in `lo..hi` with `cdf[i] ≤ u`, or `lo` if none, by
+/// binary search; `cdf` must be non-decreasing.
+fn search(cdf: &[f32], u: f32, mut lo: usize, mut hi: usize) -> usize {
+    while lo + 1 < hi {
+        let mid = (lo + hi) / 2;
+        if cdf[mid] <= u { lo = mid } else { hi = mid }
+    }
+    lo
+}
+
+/// The guide table of a CDF of `n + 1` entries: for the largest power of
+/// two `2^k ≤ n` as the number of cells (about two bins a cell, and no more
+/// memory than the CDF), the whole-CDF search's bin at each cell boundary
+/// `g / 2^k`, `g = 0..=2^k`.
+fn guide_table(cdf: &[f32]) -> Vec<u32> {
+    let n = cdf.len() - 1;
+    let cells = 1usize << (usize::BITS - 1 - n.leading_zeros());
+    // One merge-like pass: the bins found at increasing boundaries increase.
+    let mut guide = Vec::with_capacity(cells + 1);
+    let mut i = 0usize;
+    for g in 0..=cells {
+        let u = g as f32 / cells as f32;
+        while i + 1 < n && cdf[i + 1] <= u {
+            i += 1;
+        }
+        guide.push(i as u32);
+    }
+    guide
 }
 
 /// Piecewise-constant density on [0,1)² from a row-major `width × height` grid
@@ -148,6 +254,17 @@ impl Distribution2D {
         let (v, pdf_v, row) = self.marginal.sample_continuous(u.y);
         let (uu, pdf_u, _) = self.conditional[row].sample_continuous(u.x);
         (Vec2::new(uu, v), pdf_v * pdf_u)
+    }
+
+    /// [`sample`](Self::sample) for each lane, `u = (ux, uy)`, to the bit:
+    /// `(u, v, pdf)`.
+    #[inline(always)]
+    pub fn sample_lanes(&self, ux: F32s, uy: F32s) -> (F32s, F32s, F32s) {
+        let (v, pdf_v, rows) = self.marginal.sample_continuous_lanes(uy);
+        // Rows are bins of the marginal, which has one per conditional.
+        let rows = rows.map(|r| &self.conditional[(r as usize).min(self.conditional.len() - 1)]);
+        let (u, pdf_u, _) = continuous_lanes(&rows, ux);
+        (u, v, pdf_v * pdf_u)
     }
 
     /// Density of `sample` at `uv`.
@@ -494,6 +611,66 @@ mod tests {
         }
     }
 
+    /// The guide table finds the bins a binary search over the whole CDF
+    /// finds, for peaked, sparse, tiny and uniform distributions, at random
+    /// numbers, cell boundaries, CDF values and out-of-range numbers; the
+    /// lane-wise samples are the scalar ones to the bit.
+    #[test]
+    #[allow(clippy::needless_range_loop)] // k indexes four lane arrays
+    fn guided_search_finds_the_whole_cdf_searchs_bins() {
+        let mut rng = Rng::new(7, 3);
+        let mut dists = vec![
+            vec![1.0],
+            vec![0.0, 0.0, 5.0],
+            vec![5.0, 0.0, 0.0],
+            vec![0.0; 7],
+            vec![1e-30, 1.0, 1e-30, 0.0, 1e-45],
+        ];
+        for n in [2usize, 3, 17, 64, 100, 1000, 1025] {
+            // A sun: one bin holds nearly everything, many cells fall in it.
+            let mut sun: Vec<f32> = (0..n).map(|_| rng.next_f32() * 1e-3).collect();
+            sun[n / 3] = 1e6;
+            dists.push(sun);
+            // Sparse: mostly zero bins.
+            dists.push(
+                (0..n)
+                    .map(|_| {
+                        let x = rng.next_f32();
+                        if x < 0.8 { 0.0 } else { x }
+                    })
+                    .collect(),
+            );
+            dists.push((0..n).map(|_| rng.next_f32()).collect());
+        }
+        for w in &dists {
+            let d = Distribution1D::new(w);
+            let whole = |u: f32| d.skip_zero_bins(search(&d.cdf, u, 0, d.len()));
+            let cells = (d.guide.len() - 1) as f32;
+            let mut us: Vec<f32> = (0..2000).map(|_| rng.next_f32()).collect();
+            us.extend(d.cdf.iter().flat_map(|&c| [c, c.next_up(), c.next_down()]));
+            us.extend((0..=cells as usize).map(|g| g as f32 / cells));
+            us.extend([0.0, -0.0, 1.0 - f32::EPSILON / 2.0, 1.0, 7.5, f32::INFINITY]);
+            us.extend([-1e-30, -1.0, f32::NEG_INFINITY, f32::NAN]);
+            for u in &us {
+                assert_eq!(d.find(*u), whole(*u), "u = {u:e}, weights {w:?}");
+            }
+            for chunk in us.chunks(LANES) {
+                let mut u = F32s::splat(0.5);
+                u.0[..chunk.len()].copy_from_slice(chunk);
+                let (x, pdf, bin) = d.sample_continuous_lanes(u);
+                for k in 0..LANES {
+                    let (sx, spdf, sbin) = d.sample_continuous(u.0[k]);
+                    assert_eq!(
+                        (x.0[k].to_bits(), pdf.0[k].to_bits(), bin[k] as usize),
+                        (sx.to_bits(), spdf.to_bits(), sbin),
+                        "u = {:e}",
+                        u.0[k]
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn distribution1d_pdf_integrates_and_matches() {
         let d = Distribution1D::new(&[0.0, 2.0, 1.0, 0.0, 5.0]);
@@ -516,6 +693,19 @@ mod tests {
         for _ in 0..10_000 {
             let (uv, pdf) = d.sample(rng.next_2d());
             assert!(pdf > 0.0 && (d.pdf(uv) - pdf).abs() < 1e-4 * pdf.max(1.0));
+        }
+        // The lane-wise samples are the scalar ones to the bit.
+        for _ in 0..500 {
+            let (mut ux, mut uy) = (F32s::splat(0.0), F32s::splat(0.0));
+            for k in 0..LANES {
+                (ux.0[k], uy.0[k]) = (rng.next_f32(), rng.next_f32());
+            }
+            let (u, v, pdf) = d.sample_lanes(ux, uy);
+            for k in 0..LANES {
+                let (uv, p) = d.sample(Vec2::new(ux.0[k], uy.0[k]));
+                let lane = (u.0[k].to_bits(), v.0[k].to_bits(), pdf.0[k].to_bits());
+                assert_eq!(lane, (uv.x.to_bits(), uv.y.to_bits(), p.to_bits()));
+            }
         }
     }
 }

@@ -90,6 +90,22 @@ impl ImageCache {
         Ok(img)
     }
 
+    /// Sets aside `bytes` of the budget for a structure built from an image
+    /// (`what`, e.g. an environment light's tables), refusing it when the
+    /// images and what was set aside before leave less.
+    pub fn reserve(&mut self, bytes: u64, what: &str) -> Result<(), String> {
+        let left = self.budget.saturating_sub(self.used);
+        if bytes > left {
+            return Err(format!(
+                "{what} needs about {}, and the memory limit leaves {} (--max-memory)",
+                crate::memory::format_bytes(bytes),
+                crate::memory::format_bytes(left)
+            ));
+        }
+        self.used += bytes;
+        Ok(())
+    }
+
     /// Number of distinct files decoded.
     pub fn len(&self) -> usize {
         self.map.len()

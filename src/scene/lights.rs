@@ -195,6 +195,19 @@ fn environment(
             ),
         );
     }
+    // The light keeps its own copy of the texels and tables for sampling them.
+    let texels = image.width as u64 * image.height as u64;
+    cache
+        .reserve(
+            texels.saturating_mul(crate::light::environment::PEAK_BYTES_PER_TEXEL),
+            &format!(
+                "the environment light of {} ({}×{})",
+                image.path.display(),
+                image.width,
+                image.height
+            ),
+        )
+        .map_err(|m| ctx.err_at(node, m))?;
     // 8-bit environment maps are brought to [0, 1]; float maps are radiance as stored.
     let scale = if image.hdr { 1.0 } else { 1.0 / 255.0 };
     let scale = scale * ctx.opt_f32(node, "Scale")?.unwrap_or(1.0);

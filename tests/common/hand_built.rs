@@ -112,7 +112,7 @@ pub fn local_lights(scale: f32) -> Vec<LightDesc> {
     ]
 }
 
-/// A 16 × 8 lat-long sky, brighter towards +y (so importance sampling
+/// A 16 × 8 lat-long sky, brighter towards −y (so importance sampling
 /// matters), `scale` times (0.2, 0.3, 0.4) at its dimmest.
 pub fn sky(scale: f32) -> LightDesc {
     let texels = (0..128)
@@ -127,6 +127,31 @@ pub fn sky(scale: f32) -> LightDesc {
             hdr: true,
         }),
         mapping: EnvMapping::LatLong,
+        scale: 1.0,
+    }
+}
+
+/// A 32 × 16 sky in `mapping` whose texels change along both image axes and
+/// hold one bright spot, so that a sample's direction, not only its row,
+/// decides its radiance; `scale` times (0.2, 0.3, 0.4) at its dimmest.
+pub fn patterned_sky(scale: f32, mapping: EnvMapping) -> LightDesc {
+    let (w, h) = (32usize, 16usize);
+    let texels = (0..w * h)
+        .map(|i| {
+            let (x, y) = ((i % w) as f32, (i / w) as f32);
+            let spot = if i == 4 * w + 21 { 40.0 } else { 1.0 };
+            Vec3::new(0.2 + 0.05 * x, 0.3 + 0.1 * y, 0.4) * scale * spot
+        })
+        .collect();
+    LightDesc::Environment {
+        image: Arc::new(ImageData {
+            path: "patterned-sky.hdr".into(),
+            width: w as u32,
+            height: h as u32,
+            texels,
+            hdr: true,
+        }),
+        mapping,
         scale: 1.0,
     }
 }

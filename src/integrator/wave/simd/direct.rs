@@ -9,10 +9,11 @@
 //! then `shade_direct` and `local_light`): the same formulas in the same
 //! order, each sample drawing one 2D sample per light from its own stream in
 //! light order, each sample's shadow rays handed on in light order. Sphere
-//! lights (placed by a similarity, seen from outside), mesh lights and area
-//! lights are sampled lane-wise (`SphereLight::sample_sphere`,
-//! `MeshLight::sample`, `AreaLight::sample`);
-//! every other light by its scalar `LightSet::sample_li` per lane. Rounding differs as the path kernel's does (`kernel` module docs);
+//! lights (placed by a similarity, seen from outside), mesh lights, area
+//! lights and environment lights are sampled lane-wise
+//! (`SphereLight::sample_sphere`, `MeshLight::sample`, `AreaLight::sample`,
+//! `EnvironmentLight::sample`); every other light by its scalar
+//! `LightSet::sample_li` per lane. Rounding differs as the path kernel's does (`kernel` module docs);
 //! `tests/whitted_batch.rs` holds the two to each other per sample.
 
 use super::kernel::{self, VertexLanes};
@@ -150,9 +151,10 @@ impl<F: FnMut(usize, Ray, Vec3)> CameraBatch<'_, '_, F> {
                 let u = self.rngs[chunk[lane] as usize].next_2d();
                 (ux.0[lane], uy.0[lane]) = (u.x, u.y);
             }
-            // Sphere lights' cones, mesh lights' triangles and area lights'
-            // parallelograms lane-wise; every other light (and the lanes
-            // inside a sphere light) by its scalar `sample_li`.
+            // Sphere lights' cones, mesh lights' triangles, area lights'
+            // parallelograms and environment lights' texels lane-wise; every
+            // other light (and the lanes inside a sphere light) by its
+            // scalar `sample_li`.
             let mut scalar = draws;
             match ctx.lights.get(light) {
                 Some(Light::Sphere { light: sphere, .. }) => {
@@ -170,6 +172,11 @@ impl<F: FnMut(usize, Ray, Vec3)> CameraBatch<'_, '_, F> {
                 Some(Light::Area(area)) => {
                     let t = area_light_lanes(area, s.p, ux, uy, draws);
                     light_lanes.set_shape(&t, area.radiance);
+                    scalar = Mask::splat(false);
+                }
+                Some(Light::Environment(env)) => {
+                    let (e, li) = env_light_lanes(env, ux, uy, draws);
+                    light_lanes.merge(draws, &e, li);
                     scalar = Mask::splat(false);
                 }
                 _ => {}
@@ -240,6 +247,20 @@ fn area_light_lanes(
     draws: Mask,
 ) -> kernel::ShapeSampleLanes {
     kernel::area_sample_lanes(p, ux, uy, light, draws)
+}
+
+/// `kernel::env_sample_lanes`, compiled per instruction set.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512cd+avx512dq+avx512vl",
+    "x86_64+avx2+fma",
+))]
+fn env_light_lanes(
+    light: &crate::light::environment::EnvironmentLight,
+    ux: F32s,
+    uy: F32s,
+    draws: Mask,
+) -> (kernel::ShapeSampleLanes, V3s) {
+    kernel::env_sample_lanes(light, ux, uy, draws)
 }
 
 /// `MeshLight::sample` for the lanes `draws` at points `p`: a triangle picked

@@ -10,13 +10,15 @@
 //! What differs is rounding: sine and cosine come from a polynomial, and
 //! `1/√x` is computed exactly rather than from the hardware estimate.
 //!
-//! Light sampling picks one light per lane and samples mesh, area and sphere
-//! lights lane-wise, every other kind with its scalar `LightSet::sample_li`.
+//! Light sampling picks one light per lane and samples mesh, area, sphere and
+//! environment lights lane-wise, every other kind with its scalar
+//! `LightSet::sample_li`.
 
 use super::tables::{FastObject, FastScene, FastSpecular, KdTerms};
 use crate::bsdf::SamplingStrategy;
 use crate::geometry::Ray;
 use crate::integrator::path::{PathTracer, Roulette};
+use crate::light::environment::EnvironmentLight;
 use crate::light::{Light, LightSample, LightSet};
 use crate::math::lanes::{F32s, LANES, Mask, V3s};
 use crate::math::rng::RngLanes;
@@ -457,6 +459,17 @@ impl LightLanes {
         self.sampled = sample.ok & Mask::splat(radiance != glam::Vec3::ZERO);
     }
 
+    /// The lanes `these` take the samples `sample` with radiance `li`; those
+    /// of `sample.ok` (within `these`) are sampled. The others keep theirs.
+    #[inline(always)]
+    pub(super) fn merge(&mut self, these: Mask, sample: &ShapeSampleLanes, li: V3s) {
+        self.wi = these.select3(sample.wi, self.wi);
+        self.li = these.select3(li, self.li);
+        self.distance = these.select(sample.distance, self.distance);
+        self.pdf = these.select(sample.pdf, self.pdf);
+        self.sampled = self.sampled | (these & sample.ok);
+    }
+
     /// Lane `i` has the scalar sample `ls` (its pmf and `findable` aside).
     #[inline(always)]
     pub(super) fn set_sample(&mut self, i: usize, ls: &LightSample) {
@@ -470,9 +483,9 @@ impl LightLanes {
 
 /// Picks one light per lane ∝ power (`LightSet::pick`) and samples it:
 /// mesh lights lane-wise (`MeshLight::sample`: a triangle ∝ area, a uniform
-/// point in it), area lights ([`area_sample_lanes`]) and sphere lights seen
-/// from outside too ([`sphere_cone_lanes`]), every other kind with its
-/// scalar `sample_li`.
+/// point in it), area lights ([`area_sample_lanes`]), environment lights
+/// ([`env_sample_lanes`]) and sphere lights seen from outside too
+/// ([`sphere_cone_lanes`]), every other kind with its scalar `sample_li`.
 #[inline(always)]
 fn sample_lights(
     s: &SurfaceLanes,
@@ -517,11 +530,12 @@ fn sample_lights(
         }
         if let Some(Light::Area(area)) = lights.get(light) {
             let t = area_sample_lanes(s.p, ux, uy, area, these);
-            out.wi = these.select3(t.wi, out.wi);
-            out.li = these.select3(V3s::from_vec3(area.radiance), out.li);
-            out.distance = these.select(t.distance, out.distance);
-            out.pdf = these.select(t.pdf, out.pdf);
-            out.sampled = out.sampled | t.ok;
+            out.merge(these, &t, V3s::from_vec3(area.radiance));
+            continue;
+        }
+        if let Some(Light::Environment(env)) = lights.get(light) {
+            let (e, li) = env_sample_lanes(env, ux, uy, these);
+            out.merge(these, &e, li);
             continue;
         }
         let mut scalar = these;
@@ -530,12 +544,7 @@ fn sample_lights(
         {
             // Seen from outside, a sphere light's cone lane-wise.
             let (cone, inside) = sphere_cone_lanes(s.p, ux, uy, center, radius, these);
-            let outside = these & !inside;
-            out.wi = outside.select3(cone.wi, out.wi);
-            out.li = outside.select3(V3s::from_vec3(sphere.radiance), out.li);
-            out.distance = outside.select(cone.distance, out.distance);
-            out.pdf = outside.select(cone.pdf, out.pdf);
-            out.sampled = out.sampled | cone.ok;
+            out.merge(these & !inside, &cone, V3s::from_vec3(sphere.radiance));
             scalar = inside;
         }
         for i in scalar.lanes() {
@@ -555,6 +564,26 @@ fn sample_lights(
         out.sampled = out.sampled | t.ok;
     }
     out
+}
+
+/// The environment light's samples for the lanes `draws`
+/// ([`EnvironmentLight::sample_lanes`]), at infinite distance, and the
+/// radiance each brings.
+#[inline(always)]
+pub(super) fn env_sample_lanes(
+    env: &EnvironmentLight,
+    ux: F32s,
+    uy: F32s,
+    draws: Mask,
+) -> (ShapeSampleLanes, V3s) {
+    let e = env.sample_lanes(ux, uy, draws);
+    let sample = ShapeSampleLanes {
+        wi: e.wi,
+        distance: F32s::splat(f32::INFINITY),
+        pdf: e.pdf,
+        ok: e.ok,
+    };
+    (sample, e.li)
 }
 
 /// A light's sample per lane, from a point on the light's surface: the
