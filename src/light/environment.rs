@@ -115,10 +115,11 @@ impl EnvironmentLight {
 
     /// [`sample`](Self::sample) for each lane, `(u.x, u.y)` = `(ux, uy)`:
     /// the same point of the image ([`Distribution2D::sample_lanes`] gives
-    /// the scalar ones to the bit); a lat-long map's direction from the lanes' polynomial sine
-    /// and cosine (so rounding differs from `sample`'s), a probe's by the
-    /// scalar formulas per lane. `ok`: the lanes of `mask` with a sample of
-    /// nonzero radiance and finite positive pdf.
+    /// the scalar ones to the bit); a lat-long map's direction from the
+    /// lanes' polynomial sine and cosine (so rounding differs from
+    /// `sample`'s), a probe's by the scalar formulas per lane. `ok`: the
+    /// lanes of `mask` with a sample of nonzero radiance and finite positive
+    /// pdf.
     ///
     /// Every lane's table and texel reads are independent of the others', so
     /// their cache misses overlap: in the scalar sample, one search's
