@@ -316,21 +316,24 @@ impl PathTracer {
     pub(super) fn on_miss(&self, ctx: &RenderContext<'_>, path: &mut PathState) {
         let lights = ctx.lights;
         let dir = path.ray.dir;
-        let le = if lights.environment().is_some() {
-            lights.environment_le(dir)
-        } else if path.depth == 0 {
-            ctx.scene.background
-        } else {
-            Vec3::ZERO
-        };
-        if le != Vec3::ZERO {
-            let w = match lights.environment() {
-                Some(env) => self.bsdf_sample_weight(path.prev_pdf, || {
-                    lights.pmf(env) * lights.environment_pdf(dir)
-                }),
-                None => 1.0,
-            };
-            path.l += path.beta * le * w;
+        match lights.environment_light() {
+            // The direction is located on the map once, for the radiance and
+            // the pdf: the same values as `environment_le` and `environment_pdf`.
+            Some((index, env)) => {
+                if let Some(point) = env.locate(dir) {
+                    let le = env.radiance_at(&point);
+                    if le != Vec3::ZERO {
+                        let w = self.bsdf_sample_weight(path.prev_pdf, || {
+                            lights.pmf(index) * env.pdf_at(&point)
+                        });
+                        path.l += path.beta * le * w;
+                    }
+                }
+            }
+            None if path.depth == 0 && ctx.scene.background != Vec3::ZERO => {
+                path.l += path.beta * ctx.scene.background;
+            }
+            None => {}
         }
         path.alive = false;
     }

@@ -95,10 +95,34 @@ impl EnvironmentLight {
 
     /// Radiance arriving from world direction `w` (unit, pointing away from the scene).
     pub fn radiance(&self, w: Vec3) -> Vec3 {
-        match dir_to_uv(self.mapping, w) {
-            Some(uv) => self.texel(uv),
-            None => Vec3::ZERO,
+        self.locate(w).map_or(Vec3::ZERO, |p| self.radiance_at(&p))
+    }
+
+    /// Where direction `w` falls on the map; `None` for a zero or non-finite
+    /// `w`, or one off a probe's disk (radiance and pdf zero). An escaping
+    /// path needs both the radiance and, for its MIS weight, the pdf of one
+    /// direction: locating it once saves the second `acos`/`atan2`.
+    pub fn locate(&self, w: Vec3) -> Option<EnvPoint> {
+        Some(EnvPoint {
+            uv: dir_to_uv(self.mapping, w)?,
+            w,
+        })
+    }
+
+    /// [`radiance`](Self::radiance) of the located direction, to the bit.
+    pub fn radiance_at(&self, p: &EnvPoint) -> Vec3 {
+        self.texel(p.uv)
+    }
+
+    /// [`pdf`](Self::pdf) of the located direction, to the bit.
+    pub fn pdf_at(&self, p: &EnvPoint) -> f32 {
+        let j = jacobian_dir(self.mapping, p.w.normalize());
+        if !(j > 1e-7) {
+            return 0.0;
         }
+        self.dist
+            .pdf(p.uv.clamp(Vec2::ZERO, Vec2::splat(1.0 - f32::EPSILON)))
+            / j
     }
 
     /// Importance-sampled direction: `(w, radiance, solid-angle pdf)`.
@@ -166,17 +190,17 @@ impl EnvironmentLight {
 
     /// Solid-angle pdf of `sample` producing `w`.
     pub fn pdf(&self, w: Vec3) -> f32 {
-        let Some(uv) = dir_to_uv(self.mapping, w) else {
-            return 0.0;
-        };
-        let j = jacobian_dir(self.mapping, w.normalize());
-        if !(j > 1e-7) {
-            return 0.0;
-        }
-        self.dist
-            .pdf(uv.clamp(Vec2::ZERO, Vec2::splat(1.0 - f32::EPSILON)))
-            / j
+        self.locate(w).map_or(0.0, |p| self.pdf_at(&p))
     }
+}
+
+/// A direction located on an environment map ([`EnvironmentLight::locate`]).
+#[derive(Clone, Copy, Debug)]
+pub struct EnvPoint {
+    /// Image coordinates in `[0, 1]²` (before `pdf`'s clamp).
+    uv: Vec2,
+    /// The direction as given (not normalized).
+    w: Vec3,
 }
 
 /// One environment light sample per lane ([`EnvironmentLight::sample_lanes`]).

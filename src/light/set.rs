@@ -234,6 +234,15 @@ impl LightSet {
         self.env
     }
 
+    /// The environment light, if any: its index and itself.
+    pub fn environment_light(&self) -> Option<(usize, &EnvironmentLight)> {
+        let i = self.env?;
+        match &self.lights[i] {
+            Light::Environment(env) => Some((i, env)),
+            _ => None,
+        }
+    }
+
     /// Radiance arriving along world direction `-dir` from the environment (ray
     /// direction `dir` escaping the scene); zero without an environment light.
     pub fn environment_le(&self, dir: Vec3) -> Vec3 {
