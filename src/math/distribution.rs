@@ -167,16 +167,7 @@ fn continuous_lanes(dists: &[&Distribution1D; LANES], u: F32s) -> (F32s, F32s, [
     while open {
         open = false;
         for k in 0..LANES {
-            // `search`'s step.
-            if lo[k] + 1 < hi[k] {
-                let mid = (lo[k] + hi[k]) / 2;
-                if dists[k].cdf[mid] <= u.0[k] {
-                    lo[k] = mid
-                } else {
-                    hi[k] = mid
-                }
-                open = true;
-            }
+            open |= search_step(&dists[k].cdf, u.0[k], &mut lo[k], &mut hi[k]);
         }
     }
     let (mut x, mut pdf, mut bin) = (F32s::splat(0.0), F32s::splat(0.0), [0u32; LANES]);
@@ -191,11 +182,24 @@ fn continuous_lanes(dists: &[&Distribution1D; LANES], u: F32s) -> (F32s, F32s, [
 /// The largest `i` in `lo..hi` with `cdf[i] ≤ u`, or `lo` if none, by
 /// binary search; `cdf` must be non-decreasing.
 fn search(cdf: &[f32], u: f32, mut lo: usize, mut hi: usize) -> usize {
-    while lo + 1 < hi {
-        let mid = (lo + hi) / 2;
-        if cdf[mid] <= u { lo = mid } else { hi = mid }
-    }
+    while search_step(cdf, u, &mut lo, &mut hi) {}
     lo
+}
+
+/// One halving of [`search`]'s bracket `lo..hi`; false (and nothing done)
+/// once it holds one bin. The lock-step lanes take the same steps.
+#[inline(always)]
+fn search_step(cdf: &[f32], u: f32, lo: &mut usize, hi: &mut usize) -> bool {
+    if *lo + 1 >= *hi {
+        return false;
+    }
+    let mid = (*lo + *hi) / 2;
+    if cdf[mid] <= u {
+        *lo = mid
+    } else {
+        *hi = mid
+    }
+    true
 }
 
 /// The guide table of a CDF of `n + 1` entries: for the largest power of
