@@ -24,7 +24,7 @@ mod rounds;
 #[cfg(feature = "embree")]
 mod run {
     use super::rounds;
-    use ember::accel::embree::{EmbreeAccel, RayQuery, Scene};
+    use ember::accel::embree::{EmbreeAccel, PacketWidth, RayQuery, Scene};
     use ember::accel::{Accel, Traversal};
     use ember::diagnostics::bench::BenchRays;
     use ember::integrator::surface::surface_at;
@@ -83,8 +83,8 @@ mod run {
             .count()
     }
 
-    fn packets(scene: &Scene, rays: &[RayQuery], coherent: bool) -> usize {
-        rounds::closest_hit_packets(scene, rays, coherent)
+    fn packets(scene: &Scene, rays: &[RayQuery], coherent: bool, width: PacketWidth) -> usize {
+        rounds::closest_hit_packets(scene, rays, coherent, width)
     }
 
     pub fn main() {
@@ -102,10 +102,13 @@ mod run {
                 .expect("Embree builds the scene");
             let rays = bounce_rays(&accel, &scene);
             let e = accel.scene();
-            let kinds: [Kind<'_>; 3] = [
+            let (w16, w8) = (PacketWidth::Sixteen, PacketWidth::TwoEights);
+            let kinds: [Kind<'_>; 5] = [
                 ("single", &|c| single(e, c)),
-                ("intersect16_incoherent", &|c| packets(e, c, false)),
-                ("intersect16_coherent", &|c| packets(e, c, true)),
+                ("intersect16_incoherent", &|c| packets(e, c, false, w16)),
+                ("intersect16_coherent", &|c| packets(e, c, true, w16)),
+                ("intersect8x2_incoherent", &|c| packets(e, c, false, w8)),
+                ("intersect8x2_coherent", &|c| packets(e, c, true, w8)),
             ];
             for ((kind, _), (mrays, fraction)) in kinds.iter().zip(timed(&rays, &kinds)) {
                 println!(

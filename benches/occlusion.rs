@@ -24,7 +24,7 @@ mod rounds;
 #[cfg(feature = "embree")]
 mod run {
     use super::rounds;
-    use ember::accel::embree::{EmbreeAccel, PACKET, RayQuery, Scene};
+    use ember::accel::embree::{EmbreeAccel, PACKET, PacketWidth, RayQuery, Scene};
     use ember::accel::{Accel, Traversal};
     use ember::diagnostics::bench::BenchRays;
     use ember::geometry::Ray;
@@ -63,18 +63,18 @@ mod run {
         rays.iter().filter(|q| scene.occluded1(q, coherent)).count()
     }
 
-    fn occlusion_packets(scene: &Scene, rays: &[RayQuery]) -> usize {
+    fn occlusion_packets(scene: &Scene, rays: &[RayQuery], width: PacketWidth) -> usize {
         let mut out = [false; PACKET];
         rays.chunks(PACKET)
             .map(|c| {
-                scene.occluded16(c, &mut out);
+                scene.occluded16(c, &mut out, width);
                 out[..c.len()].iter().filter(|&&b| b).count()
             })
             .sum()
     }
 
     fn closest_hit_packets(scene: &Scene, rays: &[RayQuery]) -> usize {
-        rounds::closest_hit_packets(scene, rays, true)
+        rounds::closest_hit_packets(scene, rays, true, PacketWidth::Sixteen)
     }
 
     pub fn main() {
@@ -111,10 +111,15 @@ mod run {
             ];
             let e = accel.scene();
             for (set, shadow) in &sets {
-                let kinds: [Kind<'_>; 4] = [
+                let kinds: [Kind<'_>; 5] = [
                     ("single", &|c| single(e, c, false)),
                     ("single_coherent_flag", &|c| single(e, c, true)),
-                    ("occluded16", &|c| occlusion_packets(e, c)),
+                    ("occluded16", &|c| {
+                        occlusion_packets(e, c, PacketWidth::Sixteen)
+                    }),
+                    ("occluded8x2", &|c| {
+                        occlusion_packets(e, c, PacketWidth::TwoEights)
+                    }),
                     ("intersect16", &|c| closest_hit_packets(e, c)),
                 ];
                 for ((kind, _), (mrays, fraction)) in kinds.iter().zip(timed(shadow, &kinds)) {

@@ -95,6 +95,8 @@ pub struct RenderedImage {
     pub stats: RenderStats,
     /// Traversal backend name (`embree`, `bvh`, `brute`).
     pub backend: &'static str,
+    /// How the backend's batches went to it ([`Accel::packets`](crate::accel::Accel::packets)).
+    pub packets: Option<&'static str>,
     pub tonemap: Option<film::Tonemap>,
 }
 
@@ -127,6 +129,9 @@ impl RenderedImage {
             per_second(self.stats.rays as f64),
             self.backend
         );
+        if let Some(p) = self.packets {
+            line += &format!(" packets={p}");
+        }
         line += &format!(" passes={}", self.passes);
         if self.partial {
             line += " partial";
@@ -257,6 +262,7 @@ pub fn render_camera(
         seconds: start.elapsed().as_secs_f64(),
         stats,
         backend: ctx.accel.name(),
+        packets: ctx.accel.packets(),
         tonemap: camera.tonemap,
     };
     if options.report {

@@ -51,18 +51,19 @@ pub fn load_scene(name: &str, path: &std::path::Path) -> Option<ember::scene::Sc
 }
 
 /// How many of `rays` hit, traced as closest-hit packets of 16 with the
-/// `coherent` hint or without.
+/// `coherent` hint or without, sent as `width` says.
 #[cfg(feature = "embree")]
 pub fn closest_hit_packets(
     scene: &ember::accel::embree::Scene,
     rays: &[ember::accel::embree::RayQuery],
     coherent: bool,
+    width: ember::accel::embree::PacketWidth,
 ) -> usize {
     use ember::accel::embree::PACKET;
     let mut out = [None; PACKET];
     rays.chunks(PACKET)
         .map(|c| {
-            scene.intersect16(c, &mut out, coherent);
+            scene.intersect16(c, &mut out, coherent, width);
             out[..c.len()].iter().filter(|h| h.is_some()).count()
         })
         .sum()

@@ -71,6 +71,12 @@ pub trait Accel: Send + Sync {
     }
     /// Backend name as the CLI prints it: `embree`, `bvh` or `brute`.
     fn name(&self) -> &'static str;
+    /// How batches go to a packet library, as the CLI prints it (`16` for
+    /// 16-ray packets, `8x2` for two 8-ray halves); `None` for backends that
+    /// trace batches ray by ray.
+    fn packets(&self) -> Option<&'static str> {
+        None
+    }
 }
 
 /// [`LANES`] rays side by side (structure of arrays), as the path tracer's

@@ -20,6 +20,8 @@ const CHUNK: usize = 256;
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchReport {
     pub backend: &'static str,
+    /// How batches went to the backend ([`Accel::packets`]), when it packs them.
+    pub packets: Option<&'static str>,
     pub rays: usize,
     /// Million closest-hit queries per second, incoherent rays.
     pub incoherent_mrays_per_s: f64,
@@ -56,6 +58,9 @@ impl fmt::Display for BenchReport {
                 "bench backend={} rays={} kind={kind} mrays_per_s={rate:.3}",
                 self.backend, self.rays
             )?;
+            if let (Some(p), true) = (self.packets, kind.ends_with("_batch")) {
+                write!(f, " packets={p}")?;
+            }
         }
         Ok(())
     }
@@ -107,6 +112,7 @@ pub fn bench_rays(accel: &dyn Accel, rays: &BenchRays) -> BenchReport {
         camera_batch_mrays_per_s: cam_packets,
         incoherent_batch_mrays_per_s: inc_packets,
         backend: accel.name(),
+        packets: accel.packets(),
         rays: rays.incoherent.len(),
         incoherent_mrays_per_s: inc,
         camera_mrays_per_s: cam,

@@ -172,7 +172,7 @@ impl JobArgs {
             camera.tonemap.as_ref(),
             self.keep_state,
         )?;
-        let image = summary_image(&state, &outcome, ctx.accel.name(), camera.tonemap);
+        let image = summary_image(&state, &outcome, ctx.accel, camera.tonemap);
         say!("{}", image.summary());
         if let Some(w) = image.back_face_warning() {
             tell!("warning: {w}");
@@ -301,7 +301,7 @@ pub fn write_outputs(
 fn summary_image(
     state: &RenderState,
     outcome: &RunOutcome,
-    backend: &'static str,
+    accel: &dyn crate::accel::Accel,
     tonemap: Option<Tonemap>,
 ) -> RenderedImage {
     RenderedImage {
@@ -314,7 +314,8 @@ fn summary_image(
         partial: outcome.interrupted,
         seconds: outcome.seconds,
         stats: outcome.stats,
-        backend,
+        backend: accel.name(),
+        packets: accel.packets(),
         tonemap,
     }
 }

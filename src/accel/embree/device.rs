@@ -12,6 +12,13 @@ use std::ffi::{CStr, CString, c_char, c_void};
 use std::fmt;
 use std::sync::{Arc, Mutex};
 
+/// The packet widths a device traces natively ([`Device::native_packets`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NativePackets {
+    pub ray8: bool,
+    pub ray16: bool,
+}
+
 /// Errors Embree reported through the device callback, in order.
 #[derive(Default)]
 struct ErrorSink {
@@ -165,6 +172,22 @@ impl Device {
             Ok(())
         } else {
             Err(format!("{context}: {}", errors.join("; ")))
+        }
+    }
+
+    /// Whether the library traces 8-ray and 16-ray packets natively on this
+    /// CPU (`RTC_DEVICE_PROPERTY_NATIVE_RAY8/16_SUPPORTED`): 16-wide needs the
+    /// AVX-512 kernels, 8-wide the AVX/AVX2 ones. A packet width that is not
+    /// native is still accepted, but emulated: Embree 3 splits it through its
+    /// ray streams, Embree 4 (which has no streams) traces it ray by ray.
+    pub fn native_packets(&self) -> NativePackets {
+        let get = |p| {
+            // SAFETY: `raw` is a valid device; reading a property has no side effects.
+            unsafe { ffi::rtcGetDeviceProperty(self.raw(), p) != 0 }
+        };
+        NativePackets {
+            ray8: get(ffi::RTC_DEVICE_PROPERTY_NATIVE_RAY8_SUPPORTED),
+            ray16: get(ffi::RTC_DEVICE_PROPERTY_NATIVE_RAY16_SUPPORTED),
         }
     }
 

@@ -33,6 +33,7 @@ use std::sync::{Arc, OnceLock};
 
 const LEVELS: usize = ffi::RTC_MAX_INSTANCE_LEVEL_COUNT as usize;
 const PACKET: usize = 16;
+const HALF: usize = PACKET / 2;
 
 /// The `rtcore.h` the build generated its bindings from (set by `build.rs`).
 pub const HEADER: &str = env!("EMBER_EMBREE_HEADER");
@@ -52,6 +53,15 @@ pub(super) struct RayHitSlot {
 pub(super) struct RayHit16Slot {
     pub rh: ffi::RTCRayHit16,
     _spare: [[u32; PACKET]; LEVELS],
+}
+
+/// An `RTCRayHit8` with room for `instPrimID[levels][8]` after it: the
+/// half-packets of CPUs without native 16-wide packets (see `packet.rs`).
+#[repr(C, align(32))]
+#[derive(Clone, Copy, Default)]
+pub(super) struct RayHit8Slot {
+    pub rh: ffi::RTCRayHit8,
+    _spare: [[u32; HALF]; LEVELS],
 }
 
 impl RayHitSlot {
@@ -76,14 +86,25 @@ impl RayHit16Slot {
     }
 }
 
-// Embree's alignment rules: 16 bytes for single rays, 64 for 16-ray packets.
+impl RayHit8Slot {
+    /// As [`RayHitSlot::as_mut_ptr`].
+    pub(super) fn as_mut_ptr(&mut self) -> *mut ffi::RTCRayHit8 {
+        (self as *mut Self).cast()
+    }
+}
+
+// Embree's alignment rules: 16 bytes for single rays, 32 for 8-ray packets,
+// 64 for 16-ray packets.
 const _: () = assert!(std::mem::align_of::<RayHitSlot>() >= 16);
+const _: () = assert!(std::mem::align_of::<RayHit8Slot>() >= 32);
 const _: () = assert!(std::mem::align_of::<RayHit16Slot>() >= 64);
 // The spare room covers `instPrimID[levels]` (single) and `[levels][16]` (packet).
 const _: () = assert!(Overrun::ALLOWED.single >= 4 * LEVELS);
 const _: () = assert!(Overrun::ALLOWED.packet >= 4 * PACKET * LEVELS);
+const _: () = assert!(Overrun::ALLOWED.half >= 4 * HALF * LEVELS);
 // `rh` first, so a pointer to the slot is a pointer to the header's struct.
 const _: () = assert!(std::mem::offset_of!(RayHitSlot, rh) == 0);
+const _: () = assert!(std::mem::offset_of!(RayHit8Slot, rh) == 0);
 const _: () = assert!(std::mem::offset_of!(RayHit16Slot, rh) == 0);
 
 /// How far past the header's struct one library call wrote, in bytes, given
@@ -115,11 +136,12 @@ impl<T> Guarded<T> {
 }
 
 /// What the probe measured: bytes the library wrote past the header's
-/// `RTCRayHit` and `RTCRayHit16`.
+/// `RTCRayHit`, `RTCRayHit16` and `RTCRayHit8`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Overrun {
     pub single: usize,
     pub packet: usize,
+    pub half: usize,
 }
 
 impl Overrun {
@@ -127,10 +149,13 @@ impl Overrun {
     pub const ALLOWED: Overrun = Overrun {
         single: std::mem::size_of::<RayHitSlot>() - std::mem::size_of::<ffi::RTCRayHit>(),
         packet: std::mem::size_of::<RayHit16Slot>() - std::mem::size_of::<ffi::RTCRayHit16>(),
+        half: std::mem::size_of::<RayHit8Slot>() - std::mem::size_of::<ffi::RTCRayHit8>(),
     };
 
     fn fits(&self) -> bool {
-        self.single <= Self::ALLOWED.single && self.packet <= Self::ALLOWED.packet
+        self.single <= Self::ALLOWED.single
+            && self.packet <= Self::ALLOWED.packet
+            && self.half <= Self::ALLOWED.half
     }
 }
 
@@ -150,8 +175,9 @@ fn probe_scene(device: &Device) -> Result<Scene, String> {
     top.commit()
 }
 
-/// Traces one single ray and one full packet at the probe scene into guarded
-/// buffers and reports how far past the header's structs the library wrote.
+/// Traces one single ray, one full 16-ray packet and one full 8-ray packet at
+/// the probe scene into guarded buffers and reports how far past the header's
+/// structs the library wrote.
 pub fn measure(device: &Device) -> Result<Overrun, String> {
     let scene = probe_scene(device)?;
     let q = RayQuery::new([0.25, 0.25, 1.0], [0.0, 0.0, -1.0], 0.0, f32::INFINITY, 0.0);
@@ -181,10 +207,29 @@ pub fn measure(device: &Device) -> Result<Overrun, String> {
     {
         return Err("Embree layout probe: a probe packet lane missed its triangle".into());
     }
+
+    let mut half = Guarded::new(ffi::RTCRayHit8::default());
+    for lane in 0..HALF {
+        super::packet::set_lane8(&mut half.value, lane, &q);
+    }
+    let ptr: *mut Guarded<ffi::RTCRayHit8> = &mut *half;
+    // SAFETY: as above, for an RTCRayHit8 with every lane valid and initialised.
+    unsafe {
+        super::packet::raw_intersect8(&scene, &super::packet::ALL_LANES.half(0), ptr.cast(), false)
+    };
+    if half
+        .value
+        .hit
+        .geomID
+        .contains(&ffi::RTC_INVALID_GEOMETRY_ID)
+    {
+        return Err("Embree layout probe: an 8-ray probe lane missed its triangle".into());
+    }
     device.check("Embree layout probe")?;
     Ok(Overrun {
         single: written_past(&one.guard),
         packet: written_past(&many.guard),
+        half: written_past(&half.guard),
     })
 }
 
@@ -207,17 +252,20 @@ pub(super) fn check(device: &Device) -> Result<(), String> {
 
 fn mismatch(version: i64, o: Overrun) -> String {
     format!(
-        "the Embree library ({}.{}.{}) writes {} bytes past RTCRayHit and {} past RTCRayHit16 \
-         as {} declares them (room for {} and {}): header and library disagree on the hit \
-         layout; build against the library's own headers (EMBREE_DIR)",
+        "the Embree library ({}.{}.{}) writes {} bytes past RTCRayHit, {} past RTCRayHit16 \
+         and {} past RTCRayHit8 as {} declares them (room for {}, {} and {}): header and \
+         library disagree on the hit layout; build against the library's own headers \
+         (EMBREE_DIR)",
         version / 10_000,
         version / 100 % 100,
         version % 100,
         o.single,
         o.packet,
+        o.half,
         HEADER,
         Overrun::ALLOWED.single,
         Overrun::ALLOWED.packet,
+        Overrun::ALLOWED.half,
     )
 }
 
@@ -247,6 +295,13 @@ mod tests {
         assert_eq!(offset_of!(ffi::RTCHit16, geomID), 6 * 64);
         assert_eq!(offset_of!(ffi::RTCHit16, instID), 7 * 64);
         assert_eq!(offset_of!(ffi::RTCRayHit16, hit), 12 * 64);
+        // Half packets: 8 lanes of 4 bytes per field.
+        assert_eq!(size_of::<ffi::RTCRay8>(), 12 * 32);
+        assert_eq!(offset_of!(ffi::RTCRay8, tfar), 8 * 32);
+        assert_eq!(offset_of!(ffi::RTCHit8, u), 3 * 32);
+        assert_eq!(offset_of!(ffi::RTCHit8, geomID), 6 * 32);
+        assert_eq!(offset_of!(ffi::RTCHit8, instID), 7 * 32);
+        assert_eq!(offset_of!(ffi::RTCRayHit8, hit), 12 * 32);
     }
 
     #[test]
@@ -266,10 +321,12 @@ mod tests {
         let device = Device::new().unwrap();
         let o = measure(&device).unwrap();
         eprintln!(
-            "Embree {} with {HEADER}: writes {} / {} bytes past RTCRayHit / RTCRayHit16",
+            "Embree {} with {HEADER}: writes {} / {} / {} bytes past RTCRayHit / RTCRayHit16 / \
+             RTCRayHit8",
             device.version(),
             o.single,
-            o.packet
+            o.packet,
+            o.half
         );
         assert!(o.fits(), "{}", mismatch(device.version(), o));
     }
@@ -281,9 +338,13 @@ mod tests {
             Overrun {
                 single: 68,
                 packet: 1088,
+                half: 544,
             },
         );
         assert!(m.contains("4.4.0") && m.contains(HEADER), "{m}");
-        assert!(m.contains("68 bytes") && m.contains("1088"), "{m}");
+        assert!(
+            m.contains("68 bytes") && m.contains("1088") && m.contains("544"),
+            "{m}"
+        );
     }
 }

@@ -50,8 +50,9 @@ mod sphere;
 mod tests;
 
 pub use device::Device;
+pub use device::NativePackets;
 pub use geometry::{BUFFER_PADDING, Geometry};
-pub use packet::PACKET;
+pub use packet::{PACKET, PacketWidth};
 
 // The wave's lane groups fill one packet.
 const _: () = assert!(LANES == PACKET);
@@ -79,6 +80,8 @@ pub struct EmbreeAccel {
     /// Number of prototype scenes built (one per instanced, non-empty shape
     /// that is not flattened into the top-level scene).
     prototype_count: usize,
+    /// How batches go to Embree (16-ray packets or two 8-ray halves).
+    width: PacketWidth,
 }
 
 impl std::fmt::Debug for EmbreeAccel {
@@ -251,10 +254,12 @@ impl EmbreeAccel {
             .map(|inst| matches!(shapes[inst.shape as usize], Shape::Sphere(_)))
             .collect();
         let prototype_count = prototypes.values().filter(|p| p.is_some()).count();
+        let width = PacketWidth::for_device(device).map_err(embree_err)?;
         Ok(EmbreeAccel {
             scene,
             is_sphere,
             prototype_count,
+            width,
         })
     }
 
@@ -277,6 +282,18 @@ impl EmbreeAccel {
     /// kinds on it directly (`benches/occlusion.rs`).
     pub fn scene(&self) -> &Scene {
         &self.scene
+    }
+
+    /// How batches go to Embree: as 16-ray packets or as two 8-ray halves
+    /// ([`PacketWidth::for_device`], overridable by `EMBER_EMBREE_PACKET`).
+    pub fn packet_width(&self) -> PacketWidth {
+        self.width
+    }
+
+    /// Sends batches as `width` says from now on (benchmarks and tests compare
+    /// the two; the answers are the same).
+    pub fn set_packet_width(&mut self, width: PacketWidth) {
+        self.width = width;
     }
 
     /// How many prototype scenes the build created: one per shape that some
@@ -355,7 +372,7 @@ impl Accel for EmbreeAccel {
     /// on Embree 3 and 4 than with incoherent batches traced ray by ray.
     /// One packet buffer serves the whole batch (`packet::Packet`).
     fn intersect_batch(&self, rays: &[Ray], out: &mut [Option<Hit>], coherent: bool) {
-        let mut packet = packet::Packet::new();
+        let mut packet = packet::Packet::new(self.width);
         for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
             let n = rays.len().min(out.len());
             let query = |i: usize| Self::query(&rays[i]);
@@ -372,7 +389,7 @@ impl Accel for EmbreeAccel {
     /// single-ray rate for coherent and for incoherent shadow rays, and
     /// 1.3–2.6× the closest-hit packets that stood in for them before.
     fn occluded_batch(&self, rays: &[Ray], out: &mut [bool], _coherent: bool) {
-        let mut packet = packet::Packet::new();
+        let mut packet = packet::Packet::new(self.width);
         for (rays, out) in rays.chunks(PACKET).zip(out.chunks_mut(PACKET)) {
             let n = rays.len().min(out.len());
             let query = |i: usize| Self::query(&rays[i]);
@@ -389,7 +406,7 @@ impl Accel for EmbreeAccel {
         coherent: bool,
         out: &mut [Option<Hit>],
     ) {
-        let mut packet = packet::Packet::new();
+        let mut packet = packet::Packet::new(self.width);
         for (rays, out) in with_slots(groups, n, out) {
             packet.intersect_lanes(&self.scene, rays, out.len(), coherent, |i, h| {
                 out[i] = h.map(|h| self.to_hit(h))
@@ -401,7 +418,7 @@ impl Accel for EmbreeAccel {
     /// queue's arrays (traversed as incoherent rays, as in
     /// [`occluded_batch`](Accel::occluded_batch)).
     fn occluded_lanes(&self, groups: &[RayLanes<'_>], n: usize, out: &mut [bool]) {
-        let mut packet = packet::Packet::new();
+        let mut packet = packet::Packet::new(self.width);
         for (rays, out) in with_slots(groups, n, out) {
             packet.occluded_lanes(&self.scene, rays, out.len(), |i, o| out[i] = o);
         }
@@ -409,5 +426,12 @@ impl Accel for EmbreeAccel {
 
     fn name(&self) -> &'static str {
         "embree"
+    }
+
+    fn packets(&self) -> Option<&'static str> {
+        Some(match self.width {
+            PacketWidth::Sixteen => "16",
+            PacketWidth::TwoEights => "8x2",
+        })
     }
 }

@@ -5,6 +5,19 @@
 //! hits), and on this machine's scenes also for the incoherent rays of a path
 //! wave (see `EmbreeAccel::intersect_batch`).
 //!
+//! # Two 8-ray packets where 16-ray packets are not native
+//!
+//! Embree traces 16-ray packets natively only with its AVX-512 kernels. On an
+//! AVX2 CPU both libraries still accept `rtcIntersect16`, but emulate it:
+//! Embree 3 hands it to its ray-stream code, which splits it into 8-ray
+//! packets, and Embree 4, which removed streams, traces it ray by ray. So
+//! where the device reports 8-ray packets native and 16-ray ones not
+//! ([`PacketWidth::for_device`]), a [`Packet`] keeps its 16 lanes but sends
+//! them as two `rtcIntersect8` / `rtcOccluded8` calls, each half copied into
+//! an 8-ray buffer and its answers copied back, and a half with no active
+//! lane is not sent at all. The answers are the same rays' answers either
+//! way (`tests::packets_of_either_width_match_single_rays`).
+//!
 //! # Why occlusion packets never carry the coherent hint
 //!
 //! On Debian 12's Embree 3.13.5, `rtcOccluded16` with
@@ -42,14 +55,67 @@
 //! loop is the same source, which a GCC build (Debian 13's 4.3) may compile the
 //! same way.
 
+use super::device::NativePackets;
 use super::ffi;
-use super::layout::RayHit16Slot;
+use super::layout::{RayHit8Slot, RayHit16Slot};
 use super::query::{RawHit, RayQuery};
 use super::scene::Scene;
 use crate::accel::RayLanes;
 
 /// Rays per Embree packet.
 pub const PACKET: usize = 16;
+
+/// Rays per half packet ([`PacketWidth::TwoEights`]).
+const HALF: usize = PACKET / 2;
+
+/// How a [`Packet`]'s 16 lanes go to Embree.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PacketWidth {
+    /// One `rtcIntersect16` / `rtcOccluded16`.
+    Sixteen,
+    /// Two `rtcIntersect8` / `rtcOccluded8`, one per half with an active lane.
+    TwoEights,
+}
+
+impl PacketWidth {
+    /// The environment variable that overrides the choice: `16` or `8`.
+    pub const OVERRIDE: &'static str = "EMBER_EMBREE_PACKET";
+
+    /// The width for a device with `native` packets: 16 where 16-ray packets
+    /// are native or 8-ray ones are not (then the library's own emulation of
+    /// 16 is as good as any), else two 8s. `request`, when given, overrides
+    /// it: `"16"` or `"8"`; anything else is an error naming the variable.
+    pub fn choose(native: NativePackets, request: Option<&str>) -> Result<Self, String> {
+        match request.map(str::trim) {
+            None | Some("") => Ok(if native.ray8 && !native.ray16 {
+                PacketWidth::TwoEights
+            } else {
+                PacketWidth::Sixteen
+            }),
+            Some("16") => Ok(PacketWidth::Sixteen),
+            Some("8") => Ok(PacketWidth::TwoEights),
+            Some(other) => Err(format!(
+                "{}={other:?}: the Embree packet width must be 16 or 8",
+                Self::OVERRIDE
+            )),
+        }
+    }
+
+    /// [`choose`](Self::choose) for `device`, with the request read from
+    /// [`OVERRIDE`](Self::OVERRIDE) in the environment.
+    pub fn for_device(device: &super::Device) -> Result<Self, String> {
+        let request = std::env::var(Self::OVERRIDE).ok();
+        Self::choose(device.native_packets(), request.as_deref())
+    }
+
+    /// Rays per Embree call.
+    pub fn rays_per_call(self) -> usize {
+        match self {
+            PacketWidth::Sixteen => PACKET,
+            PacketWidth::TwoEights => HALF,
+        }
+    }
+}
 
 // rtcIntersect16 requires 64-byte alignment; bindgen carries RTC_ALIGN(64) over.
 const _: () = assert!(std::mem::align_of::<ffi::RTCRayHit16>() >= 64);
@@ -61,6 +127,23 @@ pub(super) struct Valid(pub(super) [i32; PACKET]);
 impl Valid {
     /// No lane active.
     pub(super) const NONE: Valid = Valid([0; PACKET]);
+
+    /// The masks of lanes `8h..8h + 8`.
+    pub(super) fn half(&self, h: usize) -> Valid8 {
+        let mut v = Valid8([0; HALF]);
+        v.0.copy_from_slice(&self.0[h * HALF..(h + 1) * HALF]);
+        v
+    }
+}
+
+/// Lane masks of an 8-ray packet (32-byte aligned, as `rtcIntersect8` needs).
+#[repr(C, align(32))]
+pub(super) struct Valid8(pub(super) [i32; HALF]);
+
+impl Valid8 {
+    fn any(&self) -> bool {
+        self.0.iter().any(|&v| v != 0)
+    }
 }
 
 /// Every lane active.
@@ -89,6 +172,95 @@ pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
     }
 }
 
+/// Fills lane `i` of the 8-ray `rh` as [`set_lane`] does (the layout probe's
+/// half packets).
+pub(super) fn set_lane8(rh: &mut ffi::RTCRayHit8, i: usize, q: &RayQuery) {
+    let r = &mut rh.ray;
+    r.org_x[i] = q.origin[0];
+    r.org_y[i] = q.origin[1];
+    r.org_z[i] = q.origin[2];
+    r.tnear[i] = q.tnear.max(0.0);
+    r.dir_x[i] = q.dir[0];
+    r.dir_y[i] = q.dir[1];
+    r.dir_z[i] = q.dir[2];
+    r.time[i] = q.shutter_time();
+    r.tfar[i] = q.tfar;
+    r.mask[i] = u32::MAX;
+    r.id[i] = 0;
+    r.flags[i] = 0;
+    rh.hit.geomID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+    for level in rh.hit.instID.iter_mut() {
+        level[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+    }
+}
+
+/// `dst` = lanes `8h..8h + 8` of `src`.
+#[inline(always)]
+fn take_half<T: Copy>(dst: &mut [T; HALF], src: &[T; PACKET], h: usize) {
+    dst.copy_from_slice(&src[h * HALF..(h + 1) * HALF]);
+}
+
+/// Lanes `8h..8h + 8` of `dst` = `src`.
+#[inline(always)]
+fn put_half<T: Copy>(dst: &mut [T; PACKET], src: &[T; HALF], h: usize) {
+    dst[h * HALF..(h + 1) * HALF].copy_from_slice(src);
+}
+
+/// The 8-ray buffer a [`PacketWidth::TwoEights`] packet sends each half
+/// through. Its `mask`, `id` and `flags` are set once; each half then brings
+/// its rays in and takes the hit fields Ember reads back out.
+struct HalfPacket {
+    slot: RayHit8Slot,
+}
+
+impl HalfPacket {
+    fn new() -> Self {
+        let mut slot = RayHit8Slot::default();
+        slot.rh.ray.mask = [u32::MAX; HALF];
+        HalfPacket { slot }
+    }
+
+    /// Lanes `8h..8h + 8` of `rh`'s rays, with invalid hit ids.
+    #[inline(always)]
+    fn load(&mut self, rh: &ffi::RTCRayHit16, h: usize) {
+        let (dst, src) = (&mut self.slot.rh.ray, &rh.ray);
+        take_half(&mut dst.org_x, &src.org_x, h);
+        take_half(&mut dst.org_y, &src.org_y, h);
+        take_half(&mut dst.org_z, &src.org_z, h);
+        take_half(&mut dst.tnear, &src.tnear, h);
+        take_half(&mut dst.dir_x, &src.dir_x, h);
+        take_half(&mut dst.dir_y, &src.dir_y, h);
+        take_half(&mut dst.dir_z, &src.dir_z, h);
+        take_half(&mut dst.time, &src.time, h);
+        take_half(&mut dst.tfar, &src.tfar, h);
+        let hit = &mut self.slot.rh.hit;
+        hit.geomID = [ffi::RTC_INVALID_GEOMETRY_ID; HALF];
+        hit.primID = [ffi::RTC_INVALID_GEOMETRY_ID; HALF];
+        for level in hit.instID.iter_mut() {
+            *level = [ffi::RTC_INVALID_GEOMETRY_ID; HALF];
+        }
+    }
+
+    /// The answers of a closest-hit call back into lanes `8h..8h + 8` of `rh`.
+    #[inline(always)]
+    fn store_hits(&self, rh: &mut ffi::RTCRayHit16, h: usize) {
+        let src = &self.slot.rh;
+        put_half(&mut rh.ray.tfar, &src.ray.tfar, h);
+        put_half(&mut rh.hit.u, &src.hit.u, h);
+        put_half(&mut rh.hit.v, &src.hit.v, h);
+        put_half(&mut rh.hit.primID, &src.hit.primID, h);
+        put_half(&mut rh.hit.geomID, &src.hit.geomID, h);
+        put_half(&mut rh.hit.instID[0], &src.hit.instID[0], h);
+    }
+
+    /// The answers of an occlusion call (`tfar` only) back into `rh`.
+    #[inline(always)]
+    fn store_occlusion(&self, rh: &mut ffi::RTCRayHit16, h: usize) {
+        put_half(&mut rh.ray.tfar, &self.slot.rh.ray.tfar, h);
+    }
+}
+
 /// One packet's buffers, reused from packet to packet of a batch. Zeroed when
 /// made; from then on each lane holds zeros or a ray some call accepted
 /// (finite, with whatever Embree wrote back), never NaN. Rays given one by one
@@ -100,14 +272,17 @@ pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
 pub(super) struct Packet {
     slot: RayHit16Slot,
     valid: Valid,
+    /// The 8-ray buffer, for [`PacketWidth::TwoEights`] only.
+    half: Option<HalfPacket>,
 }
 
 impl Packet {
-    /// An all-zero packet, no lane active.
-    pub(super) fn new() -> Self {
+    /// An all-zero packet, no lane active, sent to Embree as `width` says.
+    pub(super) fn new(width: PacketWidth) -> Self {
         Packet {
             slot: RayHit16Slot::default(),
             valid: Valid::NONE,
+            half: (width == PacketWidth::TwoEights).then(HalfPacket::new),
         }
     }
 
@@ -222,10 +397,25 @@ impl Packet {
         coherent: bool,
         mut answer: impl FnMut(usize, Option<RawHit>),
     ) {
-        // SAFETY: `slot` is a RayHit16Slot; every active lane holds a ray that
-        // passes Embree's `ray.valid()` with geomID/instID invalid, inactive
-        // lanes hold finite values (see `Packet`) and are ignored.
-        unsafe { raw_intersect16(scene, &self.valid, self.slot.as_mut_ptr(), coherent) };
+        if let Some(half) = &mut self.half {
+            for h in 0..2 {
+                let valid = self.valid.half(h);
+                if !valid.any() {
+                    continue;
+                }
+                half.load(&self.slot.rh, h);
+                // SAFETY: `half.slot` is a RayHit8Slot holding lanes of this
+                // packet: every active one a ray that passes `ray.valid()`
+                // with invalid hit ids, the others finite and ignored.
+                unsafe { raw_intersect8(scene, &valid, half.slot.as_mut_ptr(), coherent) };
+                half.store_hits(&mut self.slot.rh, h);
+            }
+        } else {
+            // SAFETY: `slot` is a RayHit16Slot; every active lane holds a ray
+            // that passes Embree's `ray.valid()` with geomID/instID invalid,
+            // inactive lanes hold finite values (see `Packet`) and are ignored.
+            unsafe { raw_intersect16(scene, &self.valid, self.slot.as_mut_ptr(), coherent) };
+        }
         let rh = &self.slot.rh;
         for i in 0..n.min(PACKET) {
             let hit = self.valid.0[i] != 0 && rh.hit.geomID[i] != ffi::RTC_INVALID_GEOMETRY_ID;
@@ -278,11 +468,26 @@ impl Packet {
     /// `rtcOccluded16` on the loaded lanes; `answer(i, occluded)` for `i < n`.
     #[inline(always)]
     fn occlude_loaded(&mut self, scene: &Scene, n: usize, mut answer: impl FnMut(usize, bool)) {
-        // SAFETY: `slot` is a RayHit16Slot (64-byte aligned) whose first
-        // member, `rh.ray`, is the RTCRay16 at the slot's address; every active
-        // lane holds a ray that passes Embree's `ray.valid()`, inactive lanes
-        // hold finite values and are ignored. Occlusion writes only `tfar`.
-        unsafe { raw_occluded16(scene, &self.valid, self.slot.as_mut_ptr().cast(), false) };
+        if let Some(half) = &mut self.half {
+            for h in 0..2 {
+                let valid = self.valid.half(h);
+                if !valid.any() {
+                    continue;
+                }
+                half.load(&self.slot.rh, h);
+                // SAFETY: `half.slot` is a RayHit8Slot (32-byte aligned) whose
+                // first member is the RTCRay8; lanes as in the 16-wide call.
+                unsafe { raw_occluded8(scene, &valid, half.slot.as_mut_ptr().cast(), false) };
+                half.store_occlusion(&mut self.slot.rh, h);
+            }
+        } else {
+            // SAFETY: `slot` is a RayHit16Slot (64-byte aligned) whose first
+            // member, `rh.ray`, is the RTCRay16 at the slot's address; every
+            // active lane holds a ray that passes Embree's `ray.valid()`,
+            // inactive lanes hold finite values and are ignored. Occlusion
+            // writes only `tfar`.
+            unsafe { raw_occluded16(scene, &self.valid, self.slot.as_mut_ptr().cast(), false) };
+        }
         let ray = &self.slot.rh.ray;
         for i in 0..n.min(PACKET) {
             // Embree marks an occluded lane with tfar = -inf.
@@ -291,15 +496,17 @@ impl Packet {
     }
 }
 
-/// Closest hits of `rays` (at most [`PACKET`]) into `out[..rays.len()]`.
+/// Closest hits of `rays` (at most [`PACKET`]) into `out[..rays.len()]`,
+/// sent as `width` says.
 pub(super) fn intersect16(
     scene: &Scene,
     rays: &[RayQuery],
     out: &mut [Option<RawHit>],
     coherent: bool,
+    width: PacketWidth,
 ) {
     let n = rays.len().min(out.len());
-    Packet::new().intersect(scene, n, |i| rays[i], coherent, |i, h| out[i] = h);
+    Packet::new(width).intersect(scene, n, |i| rays[i], coherent, |i, h| out[i] = h);
 }
 
 /// `rtcIntersect16` on `rh` for the lanes `valid` marks.
@@ -342,10 +549,10 @@ pub(super) unsafe fn raw_intersect16(
 }
 
 /// Occlusion of `rays` (at most [`PACKET`]) into `out[..rays.len()]`, as one
-/// `rtcOccluded16` ([`Packet::occluded`]).
-pub(super) fn occluded16(scene: &Scene, rays: &[RayQuery], out: &mut [bool]) {
+/// `rtcOccluded16` or two `rtcOccluded8` as `width` says ([`Packet::occluded`]).
+pub(super) fn occluded16(scene: &Scene, rays: &[RayQuery], out: &mut [bool], width: PacketWidth) {
     let n = rays.len().min(out.len());
-    Packet::new().occluded(scene, n, |i| rays[i], |i, o| out[i] = o);
+    Packet::new(width).occluded(scene, n, |i| rays[i], |i, o| out[i] = o);
 }
 
 /// `rtcOccluded16` on `ray` for the lanes `valid` marks, with the coherent
@@ -385,4 +592,122 @@ pub(super) unsafe fn raw_occluded16(
     // SAFETY: as in the Embree 3 version, with `args` initialised as
     // rtcInitOccludedArguments would.
     unsafe { ffi::rtcOccluded16(valid.0.as_ptr(), scene.raw(), ray, &mut args) };
+}
+
+/// `rtcIntersect8` on `rh` for the lanes `valid` marks.
+///
+/// # Safety
+/// `rh` points to an `RTCRayHit8` whose active lanes hold rays Embree accepts
+/// (inactive lanes initialised), at the start of a writable, 32-byte aligned
+/// region of at least `size_of::<RayHit8Slot>()` bytes (see `layout.rs`).
+#[cfg(embree3)]
+pub(super) unsafe fn raw_intersect8(
+    scene: &Scene,
+    valid: &Valid8,
+    rh: *mut ffi::RTCRayHit8,
+    coherent: bool,
+) {
+    let mut ctx = super::query::intersect_context(coherent);
+    // SAFETY: `scene` is committed and alive for the call; `valid` is 32-byte
+    // aligned; `rh` as the caller guarantees; `ctx` initialised as
+    // rtcInitIntersectContext would.
+    unsafe { ffi::rtcIntersect8(valid.0.as_ptr(), scene.raw(), &mut ctx, rh) };
+}
+
+/// `rtcIntersect8` on `rh` for the lanes `valid` marks.
+///
+/// # Safety
+/// As for the Embree 3 version.
+#[cfg(embree4)]
+pub(super) unsafe fn raw_intersect8(
+    scene: &Scene,
+    valid: &Valid8,
+    rh: *mut ffi::RTCRayHit8,
+    coherent: bool,
+) {
+    let mut args = super::query::intersect_arguments(coherent);
+    // SAFETY: as in the Embree 3 version, with `args` initialised as
+    // rtcInitIntersectArguments would.
+    unsafe { ffi::rtcIntersect8(valid.0.as_ptr(), scene.raw(), rh, &mut args) };
+}
+
+/// `rtcOccluded8` on `ray` for the lanes `valid` marks (the coherent flag as
+/// in [`raw_occluded16`]).
+///
+/// # Safety
+/// `ray` points to a writable, 32-byte aligned `RTCRay8` whose active lanes
+/// hold rays Embree accepts (inactive lanes initialised).
+#[cfg(embree3)]
+pub(super) unsafe fn raw_occluded8(
+    scene: &Scene,
+    valid: &Valid8,
+    ray: *mut ffi::RTCRay8,
+    coherent: bool,
+) {
+    let mut ctx = super::query::intersect_context(coherent);
+    // SAFETY: as in `raw_occluded16`, for 8 lanes; Embree writes only `tfar`.
+    unsafe { ffi::rtcOccluded8(valid.0.as_ptr(), scene.raw(), &mut ctx, ray) };
+}
+
+/// `rtcOccluded8` on `ray` for the lanes `valid` marks.
+///
+/// # Safety
+/// As for the Embree 3 version.
+#[cfg(embree4)]
+pub(super) unsafe fn raw_occluded8(
+    scene: &Scene,
+    valid: &Valid8,
+    ray: *mut ffi::RTCRay8,
+    coherent: bool,
+) {
+    let mut args = super::query::occluded_arguments(coherent);
+    // SAFETY: as in the Embree 3 version, with `args` initialised as
+    // rtcInitOccludedArguments would.
+    unsafe { ffi::rtcOccluded8(valid.0.as_ptr(), scene.raw(), ray, &mut args) };
+}
+
+#[cfg(test)]
+mod width_tests {
+    use super::*;
+
+    const AVX2: NativePackets = NativePackets {
+        ray8: true,
+        ray16: false,
+    };
+    const AVX512: NativePackets = NativePackets {
+        ray8: true,
+        ray16: true,
+    };
+    const SSE: NativePackets = NativePackets {
+        ray8: false,
+        ray16: false,
+    };
+
+    #[test]
+    fn halves_only_where_eight_is_native_and_sixteen_is_not() {
+        assert_eq!(PacketWidth::choose(AVX2, None), Ok(PacketWidth::TwoEights));
+        assert_eq!(PacketWidth::choose(AVX512, None), Ok(PacketWidth::Sixteen));
+        assert_eq!(PacketWidth::choose(SSE, None), Ok(PacketWidth::Sixteen));
+        assert_eq!(
+            PacketWidth::choose(AVX2, Some("")),
+            Ok(PacketWidth::TwoEights)
+        );
+    }
+
+    #[test]
+    fn the_override_wins_and_a_bad_one_is_named() {
+        assert_eq!(
+            PacketWidth::choose(AVX2, Some("16")),
+            Ok(PacketWidth::Sixteen)
+        );
+        assert_eq!(
+            PacketWidth::choose(SSE, Some(" 8")),
+            Ok(PacketWidth::TwoEights)
+        );
+        let e = PacketWidth::choose(AVX512, Some("4")).unwrap_err();
+        assert!(
+            e.contains(PacketWidth::OVERRIDE) && e.contains("\"4\""),
+            "{e}"
+        );
+    }
 }

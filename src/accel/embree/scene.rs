@@ -5,7 +5,7 @@
 use super::device::Device;
 use super::ffi;
 use super::geometry::Geometry;
-use super::packet;
+use super::packet::{self, PacketWidth};
 use super::query::{self, RawHit, RayQuery};
 use super::sphere::SphereData;
 use crate::accel::Traversal;
@@ -174,20 +174,27 @@ impl Scene {
     }
 
     /// [`intersect1`](Self::intersect1) for up to [`PACKET`](super::PACKET) rays at once
-    /// (one Embree packet): `out[i]` answers `rays[i]` for
-    /// `i < min(rays.len(), out.len(), PACKET)`; other slots are untouched.
+    /// (one `rtcIntersect16`, or two `rtcIntersect8` as `width` says):
+    /// `out[i]` answers `rays[i]` for `i < min(rays.len(), out.len(), PACKET)`;
+    /// other slots are untouched.
     #[inline]
-    pub fn intersect16(&self, rays: &[RayQuery], out: &mut [Option<RawHit>], coherent: bool) {
-        packet::intersect16(self, rays, out, coherent)
+    pub fn intersect16(
+        &self,
+        rays: &[RayQuery],
+        out: &mut [Option<RawHit>],
+        coherent: bool,
+        width: PacketWidth,
+    ) {
+        packet::intersect16(self, rays, out, coherent, width)
     }
 
     /// [`occluded1`](Self::occluded1) for up to [`PACKET`](super::PACKET) rays
-    /// at once (one `rtcOccluded16`): `out[i]` answers `rays[i]` for
-    /// `i < min(rays.len(), out.len(), PACKET)`; other slots are untouched.
-    /// Always traversed as incoherent rays: Debian's Embree 3.13.5 can hang on
-    /// coherent occlusion packets (see `packet.rs`).
+    /// at once (one `rtcOccluded16`, or two `rtcOccluded8`): `out[i]` answers
+    /// `rays[i]` for `i < min(rays.len(), out.len(), PACKET)`; other slots are
+    /// untouched. Always traversed as incoherent rays: Debian's Embree 3.13.5
+    /// can hang on coherent occlusion packets (see `packet.rs`).
     #[inline]
-    pub fn occluded16(&self, rays: &[RayQuery], out: &mut [bool]) {
-        packet::occluded16(self, rays, out)
+    pub fn occluded16(&self, rays: &[RayQuery], out: &mut [bool], width: PacketWidth) {
+        packet::occluded16(self, rays, out, width)
     }
 }

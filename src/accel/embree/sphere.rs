@@ -28,6 +28,9 @@ use super::ffi;
 use crate::accel::brute::intersect_sphere;
 use crate::geometry::{Ray, Sphere};
 use crate::math::lanes::{F32s, LANES, Mask, V3s};
+
+/// Lanes of the 8-ray packets `packet.rs` sends where 16 are not native.
+const HALF: usize = LANES / 2;
 use glam::Vec3;
 use std::os::raw::c_void;
 
@@ -84,24 +87,37 @@ unsafe fn lane_root(words: *const f32, n: usize, i: usize, data: &SphereData) ->
     intersect_sphere(&ray, &data.sphere, ray.t_max)
 }
 
-/// The rays of a 16-lane SoA block at `words` against `data`'s sphere, all
+/// The rays of an `N`-lane SoA block at `words` against `data`'s sphere, all
 /// lanes at once: the lanes `valid` marks whose ray meets the sphere within
-/// `[tnear, tfar]`, and that nearest root. The same operations in the same
-/// order as [`intersect_sphere`], lane-wise, so each lane's answer is the
-/// scalar test's bit for bit (`tests::spheres_answer_with_the_analytic_test_bit_for_bit`).
-/// Inactive lanes may hold anything: they compute garbage and are masked off.
+/// `[tnear, tfar]`, and that nearest root. `N` is [`LANES`] (16-ray packets)
+/// or half of it (the 8-ray packets of CPUs without native 16-wide ones, see
+/// `packet.rs`), whose block fills the first half of the lanes. The same
+/// operations in the same order as [`intersect_sphere`], lane-wise, so each
+/// lane's answer is the scalar test's bit for bit
+/// (`tests::spheres_answer_with_the_analytic_test_bit_for_bit`). Inactive
+/// lanes may hold anything: they compute garbage and are masked off; lanes
+/// from `N` on are inactive zeros.
 ///
 /// # Safety
-/// `words` points to a live Embree ray block of [`LANES`] lanes (at least the
-/// 12 ray words of each) and `valid` to its [`LANES`] lane flags.
+/// `words` points to a live Embree ray block of `N` lanes (at least the 12
+/// ray words of each) and `valid` to its `N` lane flags.
 #[inline(always)]
-unsafe fn packet_roots(words: *const f32, valid: *const i32, data: &SphereData) -> (Mask, F32s) {
-    // SAFETY: the caller's contract: field `f < 12` is the `LANES` words at
-    // `f·LANES`, and `valid` holds `LANES` ints; unaligned reads of plain data.
+unsafe fn packet_roots<const N: usize>(
+    words: *const f32,
+    valid: *const i32,
+    data: &SphereData,
+) -> (Mask, F32s) {
+    const { assert!(N <= LANES) };
+    // SAFETY: the caller's contract: field `f < 12` is the `N` words at
+    // `f·N`, and `valid` holds `N` ints; unaligned reads of plain data.
     let (field, active) = unsafe {
-        let field = |f: usize| F32s(words.add(f * LANES).cast::<[f32; LANES]>().read_unaligned());
-        let flags = valid.cast::<[i32; LANES]>().read_unaligned();
-        (field, Mask::from_fn(|i| flags[i] != 0))
+        let field = |f: usize| {
+            let mut lanes = [0.0f32; LANES];
+            lanes[..N].copy_from_slice(&words.add(f * N).cast::<[f32; N]>().read_unaligned());
+            F32s(lanes)
+        };
+        let flags = valid.cast::<[i32; N]>().read_unaligned();
+        (field, Mask::from_fn(|i| i < N && flags[i] != 0))
     };
     let v3 = |f: usize| V3s {
         x: field(f),
@@ -175,7 +191,11 @@ pub(super) unsafe extern "C" fn intersect(args: *const ffi::RTCIntersectFunction
         let words = args.rayhit.cast::<f32>();
         let inst = (*args.context).instID;
         // Packets: every lane's root at once, then only the hit lanes written.
-        let packet = (n == LANES).then(|| packet_roots(words, args.valid, data));
+        let packet = match n {
+            LANES => Some(packet_roots::<LANES>(words, args.valid, data)),
+            HALF => Some(packet_roots::<HALF>(words, args.valid, data)),
+            _ => None,
+        };
         for i in 0..n {
             let root = match &packet {
                 Some((hit, t)) => hit.get(i).then(|| t.0[i]),
@@ -213,8 +233,12 @@ pub(super) unsafe extern "C" fn occluded(args: *const ffi::RTCOccludedFunctionNA
         let n = args.N as usize;
         let data = &*(args.geometryUserPtr as *const SphereData);
         let words = args.ray.cast::<f32>();
-        if n == LANES {
-            let (hit, _) = packet_roots(words, args.valid, data);
+        let packet = match n {
+            LANES => Some(packet_roots::<LANES>(words, args.valid, data)),
+            HALF => Some(packet_roots::<HALF>(words, args.valid, data)),
+            _ => None,
+        };
+        if let Some((hit, _)) = packet {
             for i in hit.lanes() {
                 *words.add(TFAR * n + i) = f32::NEG_INFINITY;
             }

@@ -227,38 +227,46 @@ fn spheres_answer_with_the_analytic_test_bit_for_bit() {
             rays.push(ray((s.center + d * s.radius).into(), (d + Vec3::X).into()));
         }
     }
-    // Packets, coherent and not, call the callbacks 16 lanes at a time
-    // (`sphere::packet_roots`); single rays one at a time.
-    let mut packed = vec![None; rays.len()];
-    a.intersect_batch(&rays, &mut packed, true);
-    let mut incoherent = vec![None; rays.len()];
-    a.intersect_batch(&rays, &mut incoherent, false);
-    let mut blocked = vec![false; rays.len()];
-    a.occluded_batch(&rays, &mut blocked, false);
+    // Packets, coherent and not, call the callbacks 16 or 8 lanes at a time
+    // (`sphere::packet_roots`); single rays one at a time. Each packet width
+    // is checked on its own: a CPU without native 16-wide packets gets 8-lane
+    // callbacks from the halves, and whatever its library makes of 16.
+    let mut a = a;
     let mut hits = 0;
-    for (i, r) in rays.iter().enumerate() {
-        let want = spheres
-            .iter()
-            .enumerate()
-            .filter_map(|(k, s)| {
-                crate::accel::brute::intersect_sphere(r, s, r.t_max).map(|t| (t, k))
-            })
-            .min_by(|x, y| x.0.total_cmp(&y.0));
-        let got = a.intersect(r).map(|h| (h.t, h.object as usize));
-        assert_eq!(got, want, "ray {i}: {r:?}");
-        assert_eq!(
-            packed[i].map(|h| (h.t, h.object as usize)),
-            want,
-            "packet, ray {i}"
-        );
-        assert_eq!(
-            incoherent[i].map(|h| (h.t, h.object as usize)),
-            want,
-            "incoherent packet, ray {i}"
-        );
-        assert_eq!(a.occluded(r), want.is_some(), "occluded, ray {i}");
-        assert_eq!(blocked[i], want.is_some(), "occlusion packet, ray {i}");
-        hits += want.is_some() as usize;
+    for width in [PacketWidth::Sixteen, PacketWidth::TwoEights] {
+        a.set_packet_width(width);
+        let mut packed = vec![None; rays.len()];
+        a.intersect_batch(&rays, &mut packed, true);
+        let mut incoherent = vec![None; rays.len()];
+        a.intersect_batch(&rays, &mut incoherent, false);
+        let mut blocked = vec![false; rays.len()];
+        a.occluded_batch(&rays, &mut blocked, false);
+        hits = 0;
+        for (i, r) in rays.iter().enumerate() {
+            let want = spheres
+                .iter()
+                .enumerate()
+                .filter_map(|(k, s)| {
+                    crate::accel::brute::intersect_sphere(r, s, r.t_max).map(|t| (t, k))
+                })
+                .min_by(|x, y| x.0.total_cmp(&y.0));
+            let got = a.intersect(r).map(|h| (h.t, h.object as usize));
+            assert_eq!(got, want, "ray {i}: {r:?}");
+            let t_object = |h: Option<Hit>| h.map(|h| (h.t, h.object as usize));
+            assert_eq!(t_object(packed[i]), want, "{width:?} packet, ray {i}");
+            assert_eq!(
+                t_object(incoherent[i]),
+                want,
+                "{width:?} incoherent packet, ray {i}"
+            );
+            assert_eq!(a.occluded(r), want.is_some(), "occluded, ray {i}");
+            assert_eq!(
+                blocked[i],
+                want.is_some(),
+                "{width:?} occlusion packet, ray {i}"
+            );
+            hits += want.is_some() as usize;
+        }
     }
     assert!(
         hits > rays.len() / 2 + 100 && hits < rays.len() - 100,

@@ -165,26 +165,26 @@ fn raw_coherent(scene: &Scene, rays: &[RayQuery]) -> Vec<bool> {
 /// Occlusion of `rays` as this process's [`Mode`] asks, checked against
 /// `rtcOccluded1` ray by ray; in [`Mode::Wrapper`] also the closest hits of
 /// a coherent `rtcIntersect16` (whose octant loop is the same source) against
-/// `rtcIntersect1`. Each packet call gets a dirty stack below it.
+/// `rtcIntersect1`, for both packet widths. Each packet call gets a dirty
+/// stack below it.
 fn check_packet(scene: &Scene, rays: &[RayQuery]) {
-    dirty_stack();
-    let got = match Mode::current() {
-        Mode::Wrapper => {
-            let mut out = vec![false; rays.len()];
-            scene.occluded16(rays, &mut out);
-            out
-        }
-        Mode::RawCoherent => raw_coherent(scene, rays),
-    };
     let want: Vec<bool> = rays.iter().map(|q| scene.occluded1(q, false)).collect();
-    assert_eq!(got, want);
-    if Mode::current() == Mode::Wrapper {
+    if Mode::current() == Mode::RawCoherent {
+        dirty_stack();
+        assert_eq!(raw_coherent(scene, rays), want);
+        return;
+    }
+    for width in [PacketWidth::Sixteen, PacketWidth::TwoEights] {
+        let mut out = vec![false; rays.len()];
+        dirty_stack();
+        scene.occluded16(rays, &mut out, width);
+        assert_eq!(out, want, "{width:?}");
         let mut hits = vec![None; rays.len()];
         dirty_stack();
-        scene.intersect16(rays, &mut hits, true);
+        scene.intersect16(rays, &mut hits, true, width);
         let ids = |h: &[Option<RawHit>]| h.iter().map(|h| h.map(|h| h.geom_id)).collect::<Vec<_>>();
         let single: Vec<_> = rays.iter().map(|q| scene.intersect1(q, false)).collect();
-        assert_eq!(ids(&hits), ids(&single));
+        assert_eq!(ids(&hits), ids(&single), "{width:?}");
     }
 }
 

@@ -267,18 +267,26 @@ fn same_hit(packet: Option<Hit>, single: Option<Hit>) -> bool {
 
 /// Batches (`intersect_batch` / `occluded_batch`, coherent or not, including
 /// a partial last packet and rays Embree must never see) answer exactly what
-/// the single-ray queries answer, on both traversal modes. (This scene, with
+/// the single-ray queries answer, on both traversal modes and both packet
+/// widths. (This scene, with
 /// spheres, is also the one on which Debian's `rtcOccluded16` first hung with
 /// the coherent flag; see `packet.rs` and `tests::packets`.)
 #[test]
 fn packets_agree_with_single_rays() {
     let (shapes, instances) = mixed_scene();
-    for traversal in [Traversal::Robust, Traversal::Fast] {
-        let a = EmbreeAccel::new(&shapes, &instances, traversal).unwrap();
+    let widths = [PacketWidth::Sixteen, PacketWidth::TwoEights];
+    for (traversal, width) in [Traversal::Robust, Traversal::Fast]
+        .into_iter()
+        .flat_map(|t| widths.map(|w| (t, w)))
+    {
+        let mut a = EmbreeAccel::new(&shapes, &instances, traversal).unwrap();
+        a.set_packet_width(width);
         let mut rays = random_rays(21, 1000);
         rays[5].origin.x = f32::NAN; // never handed to Embree: a miss
         rays[17].dir.y = 1e30;
-        let n = rays.len() - 3; // not a multiple of the packet size
+        // Not a multiple of the packet size: the last packet's second half
+        // is empty, which two 8-ray calls skip.
+        let n = rays.len() - 3;
         for coherent in [true, false] {
             let mut hits = vec![None; n];
             let mut blocked = vec![false; n];
@@ -289,7 +297,7 @@ fn packets_agree_with_single_rays() {
                 let single = a.intersect(ray);
                 assert!(
                     same_hit(hits[i], single),
-                    "ray {i} coherent {coherent} {traversal:?}: {:?} vs {single:?}",
+                    "ray {i} coherent {coherent} {traversal:?} {width:?}: {:?} vs {single:?}",
                     hits[i]
                 );
                 assert_eq!(blocked[i], a.occluded(ray), "ray {i} occluded");
@@ -349,7 +357,8 @@ impl Groups {
 }
 
 /// `intersect_lanes` and `occluded_lanes` (Embree's vector-loaded packets,
-/// and the shared default the BVH takes) answer as single rays do, rays
+/// of the width this CPU gets and of the other one, and the shared default
+/// the BVH takes) answer as single rays do, rays
 /// Embree would reject included, and leave the slots past `n` alone.
 #[test]
 fn ray_groups_agree_with_single_rays() {
@@ -366,8 +375,14 @@ fn ray_groups_agree_with_single_rays() {
     let groups = Groups::of(&rays);
     let lanes = groups.lanes();
     let embree = EmbreeAccel::new(&shapes, &instances, Traversal::Robust).unwrap();
+    let mut halves = EmbreeAccel::new(&shapes, &instances, Traversal::Robust).unwrap();
+    let other = match embree.packet_width() {
+        PacketWidth::Sixteen => PacketWidth::TwoEights,
+        PacketWidth::TwoEights => PacketWidth::Sixteen,
+    };
+    halves.set_packet_width(other);
     let bvh = crate::accel::build(crate::accel::Backend::Bvh, &shapes, &instances).unwrap();
-    for accel in [&embree as &dyn Accel, bvh.as_ref()] {
+    for accel in [&embree as &dyn Accel, &halves, bvh.as_ref()] {
         for coherent in [true, false] {
             let sentinel = Some(Hit {
                 t: -1.0,
