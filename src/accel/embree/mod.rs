@@ -37,6 +37,9 @@
 //!   `RTCHit::instPrimID`, which those headers do not declare, past the end of
 //!   every hit: `layout.rs` gives it room and refuses a library that writes
 //!   further.
+//! * Without AVX-512 neither library traces 16-ray packets natively; Embree
+//!   4, which has no ray streams to split them, then traces them ray by ray.
+//!   Such CPUs get their packets as two 8-ray halves (`packet.rs`).
 
 mod device;
 mod ffi;
@@ -363,7 +366,9 @@ impl Accel for EmbreeAccel {
     }
 
     /// Every batch goes to Embree as closest-hit packets of [`PACKET`]
-    /// (`rtcIntersect16`), flagged coherent or incoherent as the caller says.
+    /// (`rtcIntersect16`, or two `rtcIntersect8` where the CPU has no native
+    /// 16-wide packets: [`PacketWidth`]), flagged coherent or incoherent as
+    /// the caller says.
     /// Measured on Embree 3.13.5, x86-64-v3: camera rays run 1.7–3.3× the
     /// single-ray rate (`ember bench`); a path's bounce rays 1.15× (bench box)
     /// and 1.25× (glossy_area_sphere) by `cargo bench --bench bounce`, and
@@ -397,8 +402,9 @@ impl Accel for EmbreeAccel {
         }
     }
 
-    /// One `rtcIntersect16` per group, the lanes read straight from the
-    /// wave's arrays (no [`Ray`]s between).
+    /// One packet per group (`rtcIntersect16` or two `rtcIntersect8`, as
+    /// [`PacketWidth`] says), the lanes read straight from the wave's arrays
+    /// (no [`Ray`]s between).
     fn intersect_lanes(
         &self,
         groups: &[RayLanes<'_>],
@@ -414,8 +420,8 @@ impl Accel for EmbreeAccel {
         }
     }
 
-    /// One `rtcOccluded16` per group, the lanes read straight from the
-    /// queue's arrays (traversed as incoherent rays, as in
+    /// One packet per group (`rtcOccluded16` or two `rtcOccluded8`), the
+    /// lanes read straight from the queue's arrays (traversed as incoherent rays, as in
     /// [`occluded_batch`](Accel::occluded_batch)).
     fn occluded_lanes(&self, groups: &[RayLanes<'_>], n: usize, out: &mut [bool]) {
         let mut packet = packet::Packet::new(self.width);

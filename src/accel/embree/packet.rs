@@ -68,7 +68,7 @@ pub const PACKET: usize = 16;
 /// Rays per half packet ([`PacketWidth::TwoEights`]).
 const HALF: usize = PACKET / 2;
 
-/// How a [`Packet`]'s 16 lanes go to Embree.
+/// How the 16 lanes of a packet go to Embree.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PacketWidth {
     /// One `rtcIntersect16` / `rtcOccluded16`.
