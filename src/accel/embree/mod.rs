@@ -438,6 +438,7 @@ impl Accel for EmbreeAccel {
         Some(match self.width {
             PacketWidth::Sixteen => "16",
             PacketWidth::TwoEights => "8x2",
+            PacketWidth::Single => "1",
         })
     }
 }

@@ -16,7 +16,7 @@
 //! them as two `rtcIntersect8` / `rtcOccluded8` calls, each half copied into
 //! an 8-ray buffer and its answers copied back, and a half with no active
 //! lane is not sent at all. The answers are the same rays' answers either
-//! way (`tests::packets_of_either_width_match_single_rays`).
+//! way (`tests::random::packets_agree_with_single_rays`).
 //!
 //! # Why occlusion packets never carry the coherent hint
 //!
@@ -75,16 +75,19 @@ pub enum PacketWidth {
     Sixteen,
     /// Two `rtcIntersect8` / `rtcOccluded8`, one per half with an active lane.
     TwoEights,
+    /// `rtcIntersect1` / `rtcOccluded1` per active lane (only on request: to
+    /// compare packets with single rays in whole renders).
+    Single,
 }
 
 impl PacketWidth {
-    /// The environment variable that overrides the choice: `16` or `8`.
+    /// The environment variable that overrides the choice: `16`, `8` or `1`.
     pub const OVERRIDE: &'static str = "EMBER_EMBREE_PACKET";
 
     /// The width for a device with `native` packets: 16 where 16-ray packets
     /// are native or 8-ray ones are not (then the library's own emulation of
     /// 16 is as good as any), else two 8s. `request`, when given, overrides
-    /// it: `"16"` or `"8"`; anything else is an error naming the variable.
+    /// it: `"16"`, `"8"` or `"1"`; anything else is an error naming the variable.
     pub fn choose(native: NativePackets, request: Option<&str>) -> Result<Self, String> {
         match request.map(str::trim) {
             None | Some("") => Ok(if native.ray8 && !native.ray16 {
@@ -94,15 +97,17 @@ impl PacketWidth {
             }),
             Some("16") => Ok(PacketWidth::Sixteen),
             Some("8") => Ok(PacketWidth::TwoEights),
+            Some("1") => Ok(PacketWidth::Single),
             Some(other) => Err(format!(
-                "{}={other:?}: the Embree packet width must be 16 or 8",
+                "{}={other:?}: the Embree packet width must be 16, 8 or 1",
                 Self::OVERRIDE
             )),
         }
     }
 
     /// [`choose`](Self::choose) for `device`, with the request read from
-    /// [`OVERRIDE`](Self::OVERRIDE) in the environment.
+    /// [`OVERRIDE`](Self::OVERRIDE) in the environment (`"1"` asks for
+    /// [`Single`](Self::Single)).
     pub fn for_device(device: &super::Device) -> Result<Self, String> {
         let request = std::env::var(Self::OVERRIDE).ok();
         Self::choose(device.native_packets(), request.as_deref())
@@ -113,6 +118,7 @@ impl PacketWidth {
         match self {
             PacketWidth::Sixteen => PACKET,
             PacketWidth::TwoEights => HALF,
+            PacketWidth::Single => 1,
         }
     }
 }
@@ -195,6 +201,20 @@ pub(super) fn set_lane8(rh: &mut ffi::RTCRayHit8, i: usize, q: &RayQuery) {
     }
 }
 
+/// Lane `i` of `rh`'s rays as a single-ray query (already sanitised when it
+/// was loaded, which sanitising again leaves as it is).
+#[inline(always)]
+fn lane_query(rh: &ffi::RTCRayHit16, i: usize) -> RayQuery {
+    let r = &rh.ray;
+    RayQuery::new(
+        [r.org_x[i], r.org_y[i], r.org_z[i]],
+        [r.dir_x[i], r.dir_y[i], r.dir_z[i]],
+        r.tnear[i],
+        r.tfar[i],
+        r.time[i],
+    )
+}
+
 /// `dst` = lanes `8h..8h + 8` of `src`.
 #[inline(always)]
 fn take_half<T: Copy>(dst: &mut [T; HALF], src: &[T; PACKET], h: usize) {
@@ -274,6 +294,8 @@ pub(super) struct Packet {
     valid: Valid,
     /// The 8-ray buffer, for [`PacketWidth::TwoEights`] only.
     half: Option<HalfPacket>,
+    /// Lane by lane through the single-ray queries ([`PacketWidth::Single`]).
+    single: bool,
 }
 
 impl Packet {
@@ -283,6 +305,7 @@ impl Packet {
             slot: RayHit16Slot::default(),
             valid: Valid::NONE,
             half: (width == PacketWidth::TwoEights).then(HalfPacket::new),
+            single: width == PacketWidth::Single,
         }
     }
 
@@ -397,7 +420,26 @@ impl Packet {
         coherent: bool,
         mut answer: impl FnMut(usize, Option<RawHit>),
     ) {
-        if let Some(half) = &mut self.half {
+        if self.single {
+            for i in (0..PACKET).filter(|&i| self.valid.0[i] != 0) {
+                let rh = &mut self.slot.rh;
+                let hit = super::query::intersect1(scene, &lane_query(rh, i), coherent);
+                let hit = hit.unwrap_or(RawHit {
+                    t: rh.ray.tfar[i],
+                    u: 0.0,
+                    v: 0.0,
+                    prim_id: ffi::RTC_INVALID_GEOMETRY_ID,
+                    geom_id: ffi::RTC_INVALID_GEOMETRY_ID,
+                    inst_id: ffi::RTC_INVALID_GEOMETRY_ID,
+                });
+                rh.ray.tfar[i] = hit.t;
+                rh.hit.u[i] = hit.u;
+                rh.hit.v[i] = hit.v;
+                rh.hit.primID[i] = hit.prim_id;
+                rh.hit.geomID[i] = hit.geom_id;
+                rh.hit.instID[0][i] = hit.inst_id;
+            }
+        } else if let Some(half) = &mut self.half {
             for h in 0..2 {
                 let valid = self.valid.half(h);
                 if !valid.any() {
@@ -468,7 +510,13 @@ impl Packet {
     /// `rtcOccluded16` on the loaded lanes; `answer(i, occluded)` for `i < n`.
     #[inline(always)]
     fn occlude_loaded(&mut self, scene: &Scene, n: usize, mut answer: impl FnMut(usize, bool)) {
-        if let Some(half) = &mut self.half {
+        if self.single {
+            for i in (0..PACKET).filter(|&i| self.valid.0[i] != 0) {
+                if super::query::occluded1(scene, &lane_query(&self.slot.rh, i), false) {
+                    self.slot.rh.ray.tfar[i] = f32::NEG_INFINITY;
+                }
+            }
+        } else if let Some(half) = &mut self.half {
             for h in 0..2 {
                 let valid = self.valid.half(h);
                 if !valid.any() {

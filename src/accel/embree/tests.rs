@@ -233,7 +233,11 @@ fn spheres_answer_with_the_analytic_test_bit_for_bit() {
     // callbacks from the halves, and whatever its library makes of 16.
     let mut a = a;
     let mut hits = 0;
-    for width in [PacketWidth::Sixteen, PacketWidth::TwoEights] {
+    for width in [
+        PacketWidth::Sixteen,
+        PacketWidth::TwoEights,
+        PacketWidth::Single,
+    ] {
         a.set_packet_width(width);
         let mut packed = vec![None; rays.len()];
         a.intersect_batch(&rays, &mut packed, true);

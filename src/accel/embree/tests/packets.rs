@@ -174,7 +174,11 @@ fn check_packet(scene: &Scene, rays: &[RayQuery]) {
         assert_eq!(raw_coherent(scene, rays), want);
         return;
     }
-    for width in [PacketWidth::Sixteen, PacketWidth::TwoEights] {
+    for width in [
+        PacketWidth::Sixteen,
+        PacketWidth::TwoEights,
+        PacketWidth::Single,
+    ] {
         let mut out = vec![false; rays.len()];
         dirty_stack();
         scene.occluded16(rays, &mut out, width);

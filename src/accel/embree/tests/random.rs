@@ -274,7 +274,11 @@ fn same_hit(packet: Option<Hit>, single: Option<Hit>) -> bool {
 #[test]
 fn packets_agree_with_single_rays() {
     let (shapes, instances) = mixed_scene();
-    let widths = [PacketWidth::Sixteen, PacketWidth::TwoEights];
+    let widths = [
+        PacketWidth::Sixteen,
+        PacketWidth::TwoEights,
+        PacketWidth::Single,
+    ];
     for (traversal, width) in [Traversal::Robust, Traversal::Fast]
         .into_iter()
         .flat_map(|t| widths.map(|w| (t, w)))
@@ -378,7 +382,7 @@ fn ray_groups_agree_with_single_rays() {
     let mut halves = EmbreeAccel::new(&shapes, &instances, Traversal::Robust).unwrap();
     let other = match embree.packet_width() {
         PacketWidth::Sixteen => PacketWidth::TwoEights,
-        PacketWidth::TwoEights => PacketWidth::Sixteen,
+        PacketWidth::TwoEights | PacketWidth::Single => PacketWidth::Sixteen,
     };
     halves.set_packet_width(other);
     let bvh = crate::accel::build(crate::accel::Backend::Bvh, &shapes, &instances).unwrap();
