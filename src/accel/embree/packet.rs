@@ -62,6 +62,135 @@ use super::query::{RawHit, RayQuery};
 use super::scene::Scene;
 use crate::accel::RayLanes;
 
+/// The lane filler and the raw Embree calls of one packet width, written once
+/// for 16-ray packets and 8-ray halves (their structs differ only in lane
+/// count and alignment):
+/// * `$set_lane(rh, i, q)` fills lane `i` of an `$rayhit` with `q` (sanitised
+///   as in [`RayQuery`]) and invalid hit ids;
+/// * `$intersect(scene, valid, rh, coherent)` is `$rtc_intersect` on `rh` for
+///   the lanes `valid` marks;
+/// * `$occluded(scene, valid, ray, coherent)` is `$rtc_occluded` on `ray`, with
+///   the coherent context flag when `coherent` (which can hang: see the
+///   module docs; only `tests::packets` passes `true`, to probe whether the
+///   library still needs the workaround).
+macro_rules! packet_calls {
+    (
+        $set_lane:ident,
+        $intersect:ident,
+        $occluded:ident,
+        $rtc_intersect:ident,
+        $rtc_occluded:ident,
+        $rayhit:ident,
+        $ray:ident,
+        $valid:ident,
+        $slot:ident
+    ) => {
+        #[doc = concat!("Fills lane `i` of an `", stringify!($rayhit), "`: the ray (sanitised")]
+        /// as in [`RayQuery`]) and invalid hit ids.
+        pub(super) fn $set_lane(rh: &mut ffi::$rayhit, i: usize, q: &RayQuery) {
+            let r = &mut rh.ray;
+            r.org_x[i] = q.origin[0];
+            r.org_y[i] = q.origin[1];
+            r.org_z[i] = q.origin[2];
+            r.tnear[i] = q.tnear.max(0.0); // NaN also becomes 0
+            r.dir_x[i] = q.dir[0];
+            r.dir_y[i] = q.dir[1];
+            r.dir_z[i] = q.dir[2];
+            r.time[i] = q.shutter_time();
+            r.tfar[i] = q.tfar;
+            r.mask[i] = u32::MAX;
+            r.id[i] = 0;
+            r.flags[i] = 0;
+            rh.hit.geomID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+            rh.hit.primID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+            for level in rh.hit.instID.iter_mut() {
+                level[i] = ffi::RTC_INVALID_GEOMETRY_ID;
+            }
+        }
+
+        #[doc = concat!("`", stringify!($rtc_intersect), "` on `rh` for the lanes `valid` marks.")]
+        ///
+        /// # Safety
+        #[doc = concat!("`rh` points to an `", stringify!($rayhit), "` whose active lanes hold")]
+        /// rays Embree accepts (inactive lanes initialised), at the start of a
+        #[doc = concat!("writable region as aligned as a `", stringify!($slot), "` and at least")]
+        /// as large: the library may write past the header's struct (see
+        /// `layout.rs`).
+        #[cfg(embree3)]
+        pub(super) unsafe fn $intersect(
+            scene: &Scene,
+            valid: &$valid,
+            rh: *mut ffi::$rayhit,
+            coherent: bool,
+        ) {
+            let mut ctx = super::query::intersect_context(coherent);
+            // SAFETY: `scene` is committed and alive for the call; `valid` is
+            // aligned as the call requires (its type's `repr(align)`); `rh`
+            // as the caller guarantees; `ctx` is initialised as
+            // rtcInitIntersectContext would. Embree writes only into `*rh`
+            // and the room after it.
+            unsafe { ffi::$rtc_intersect(valid.0.as_ptr(), scene.raw(), &mut ctx, rh) };
+        }
+
+        #[doc = concat!("`", stringify!($rtc_intersect), "` on `rh` for the lanes `valid` marks.")]
+        ///
+        /// # Safety
+        /// As for the Embree 3 version.
+        #[cfg(embree4)]
+        pub(super) unsafe fn $intersect(
+            scene: &Scene,
+            valid: &$valid,
+            rh: *mut ffi::$rayhit,
+            coherent: bool,
+        ) {
+            let mut args = super::query::intersect_arguments(coherent);
+            // SAFETY: as in the Embree 3 version, with `args` initialised as
+            // rtcInitIntersectArguments would.
+            unsafe { ffi::$rtc_intersect(valid.0.as_ptr(), scene.raw(), rh, &mut args) };
+        }
+
+        #[doc = concat!("`", stringify!($rtc_occluded), "` on `ray` for the lanes `valid` marks,")]
+        /// with the coherent context flag when `coherent` (see
+        /// `packet_calls!`).
+        ///
+        /// # Safety
+        #[doc = concat!("`ray` points to a writable `", stringify!($ray), "`, aligned as a")]
+        #[doc = concat!("`", stringify!($slot), "`, whose active lanes hold rays Embree")]
+        /// accepts (inactive lanes initialised).
+        #[cfg(embree3)]
+        pub(super) unsafe fn $occluded(
+            scene: &Scene,
+            valid: &$valid,
+            ray: *mut ffi::$ray,
+            coherent: bool,
+        ) {
+            let mut ctx = super::query::intersect_context(coherent);
+            // SAFETY: `scene` is committed and alive for the call; `valid` is
+            // aligned as the call requires; `ray` as the caller guarantees;
+            // `ctx` is initialised as rtcInitIntersectContext would. Embree
+            // writes only the lanes' `tfar`.
+            unsafe { ffi::$rtc_occluded(valid.0.as_ptr(), scene.raw(), &mut ctx, ray) };
+        }
+
+        #[doc = concat!("`", stringify!($rtc_occluded), "` on `ray` for the lanes `valid` marks.")]
+        ///
+        /// # Safety
+        /// As for the Embree 3 version.
+        #[cfg(embree4)]
+        pub(super) unsafe fn $occluded(
+            scene: &Scene,
+            valid: &$valid,
+            ray: *mut ffi::$ray,
+            coherent: bool,
+        ) {
+            let mut args = super::query::occluded_arguments(coherent);
+            // SAFETY: as in the Embree 3 version, with `args` initialised as
+            // rtcInitOccludedArguments would.
+            unsafe { ffi::$rtc_occluded(valid.0.as_ptr(), scene.raw(), ray, &mut args) };
+        }
+    };
+}
+
 /// Rays per Embree packet.
 pub const PACKET: usize = 16;
 
@@ -155,51 +284,28 @@ impl Valid8 {
 /// Every lane active.
 pub(super) const ALL_LANES: Valid = Valid([-1; PACKET]);
 
-/// Fills lane `i` of `rh`: the ray (sanitised as in [`RayQuery`]) and invalid
-/// hit ids.
-pub(super) fn set_lane(rh: &mut ffi::RTCRayHit16, i: usize, q: &RayQuery) {
-    let r = &mut rh.ray;
-    r.org_x[i] = q.origin[0];
-    r.org_y[i] = q.origin[1];
-    r.org_z[i] = q.origin[2];
-    r.tnear[i] = q.tnear.max(0.0); // NaN also becomes 0
-    r.dir_x[i] = q.dir[0];
-    r.dir_y[i] = q.dir[1];
-    r.dir_z[i] = q.dir[2];
-    r.time[i] = q.shutter_time();
-    r.tfar[i] = q.tfar;
-    r.mask[i] = u32::MAX;
-    r.id[i] = 0;
-    r.flags[i] = 0;
-    rh.hit.geomID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
-    for level in rh.hit.instID.iter_mut() {
-        level[i] = ffi::RTC_INVALID_GEOMETRY_ID;
-    }
-}
-
-/// Fills lane `i` of the 8-ray `rh` as [`set_lane`] does (the layout probe's
-/// half packets).
-pub(super) fn set_lane8(rh: &mut ffi::RTCRayHit8, i: usize, q: &RayQuery) {
-    let r = &mut rh.ray;
-    r.org_x[i] = q.origin[0];
-    r.org_y[i] = q.origin[1];
-    r.org_z[i] = q.origin[2];
-    r.tnear[i] = q.tnear.max(0.0);
-    r.dir_x[i] = q.dir[0];
-    r.dir_y[i] = q.dir[1];
-    r.dir_z[i] = q.dir[2];
-    r.time[i] = q.shutter_time();
-    r.tfar[i] = q.tfar;
-    r.mask[i] = u32::MAX;
-    r.id[i] = 0;
-    r.flags[i] = 0;
-    rh.hit.geomID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[i] = ffi::RTC_INVALID_GEOMETRY_ID;
-    for level in rh.hit.instID.iter_mut() {
-        level[i] = ffi::RTC_INVALID_GEOMETRY_ID;
-    }
-}
+packet_calls!(
+    set_lane,
+    raw_intersect16,
+    raw_occluded16,
+    rtcIntersect16,
+    rtcOccluded16,
+    RTCRayHit16,
+    RTCRay16,
+    Valid,
+    RayHit16Slot
+);
+packet_calls!(
+    set_lane8,
+    raw_intersect8,
+    raw_occluded8,
+    rtcIntersect8,
+    rtcOccluded8,
+    RTCRayHit8,
+    RTCRay8,
+    Valid8,
+    RayHit8Slot
+);
 
 /// Lane `i` of `rh`'s rays as a single-ray query (already sanitised when it
 /// was loaded, which sanitising again leaves as it is).
@@ -557,161 +663,11 @@ pub(super) fn intersect16(
     Packet::new(width).intersect(scene, n, |i| rays[i], coherent, |i, h| out[i] = h);
 }
 
-/// `rtcIntersect16` on `rh` for the lanes `valid` marks.
-///
-/// # Safety
-/// `rh` points to an `RTCRayHit16` whose active lanes hold rays Embree accepts
-/// (inactive lanes initialised), at the start of a writable, 64-byte aligned
-/// region of at least `size_of::<RayHit16Slot>()` bytes: the library may write
-/// past the header's struct (see `layout.rs`).
-#[cfg(embree3)]
-pub(super) unsafe fn raw_intersect16(
-    scene: &Scene,
-    valid: &Valid,
-    rh: *mut ffi::RTCRayHit16,
-    coherent: bool,
-) {
-    let mut ctx = super::query::intersect_context(coherent);
-    // SAFETY: `scene` is committed and alive for the call; `valid` is 64-byte
-    // aligned; `rh` as the caller guarantees; `ctx` is initialised as
-    // rtcInitIntersectContext would. Embree writes only into `*rh` and the
-    // room after it.
-    unsafe { ffi::rtcIntersect16(valid.0.as_ptr(), scene.raw(), &mut ctx, rh) };
-}
-
-/// `rtcIntersect16` on `rh` for the lanes `valid` marks.
-///
-/// # Safety
-/// As for the Embree 3 version.
-#[cfg(embree4)]
-pub(super) unsafe fn raw_intersect16(
-    scene: &Scene,
-    valid: &Valid,
-    rh: *mut ffi::RTCRayHit16,
-    coherent: bool,
-) {
-    let mut args = super::query::intersect_arguments(coherent);
-    // SAFETY: as in the Embree 3 version, with `args` initialised as
-    // rtcInitIntersectArguments would.
-    unsafe { ffi::rtcIntersect16(valid.0.as_ptr(), scene.raw(), rh, &mut args) };
-}
-
 /// Occlusion of `rays` (at most [`PACKET`]) into `out[..rays.len()]`, as one
 /// `rtcOccluded16` or two `rtcOccluded8` as `width` says ([`Packet::occluded`]).
 pub(super) fn occluded16(scene: &Scene, rays: &[RayQuery], out: &mut [bool], width: PacketWidth) {
     let n = rays.len().min(out.len());
     Packet::new(width).occluded(scene, n, |i| rays[i], |i, o| out[i] = o);
-}
-
-/// `rtcOccluded16` on `ray` for the lanes `valid` marks, with the coherent
-/// context flag when `coherent` (which can hang: see the module docs; only
-/// `tests::packets` passes `true`, to probe whether the library still needs
-/// the workaround).
-///
-/// # Safety
-/// `ray` points to a writable, 64-byte aligned `RTCRay16` whose active lanes
-/// hold rays Embree accepts (inactive lanes initialised).
-#[cfg(embree3)]
-pub(super) unsafe fn raw_occluded16(
-    scene: &Scene,
-    valid: &Valid,
-    ray: *mut ffi::RTCRay16,
-    coherent: bool,
-) {
-    let mut ctx = super::query::intersect_context(coherent);
-    // SAFETY: `scene` is committed and alive for the call; `valid` is 64-byte
-    // aligned; `ray` as the caller guarantees; `ctx` is initialised as
-    // rtcInitIntersectContext would. Embree writes only the lanes' `tfar`.
-    unsafe { ffi::rtcOccluded16(valid.0.as_ptr(), scene.raw(), &mut ctx, ray) };
-}
-
-/// `rtcOccluded16` on `ray` for the lanes `valid` marks.
-///
-/// # Safety
-/// As for the Embree 3 version.
-#[cfg(embree4)]
-pub(super) unsafe fn raw_occluded16(
-    scene: &Scene,
-    valid: &Valid,
-    ray: *mut ffi::RTCRay16,
-    coherent: bool,
-) {
-    let mut args = super::query::occluded_arguments(coherent);
-    // SAFETY: as in the Embree 3 version, with `args` initialised as
-    // rtcInitOccludedArguments would.
-    unsafe { ffi::rtcOccluded16(valid.0.as_ptr(), scene.raw(), ray, &mut args) };
-}
-
-/// `rtcIntersect8` on `rh` for the lanes `valid` marks.
-///
-/// # Safety
-/// `rh` points to an `RTCRayHit8` whose active lanes hold rays Embree accepts
-/// (inactive lanes initialised), at the start of a writable, 32-byte aligned
-/// region of at least `size_of::<RayHit8Slot>()` bytes (see `layout.rs`).
-#[cfg(embree3)]
-pub(super) unsafe fn raw_intersect8(
-    scene: &Scene,
-    valid: &Valid8,
-    rh: *mut ffi::RTCRayHit8,
-    coherent: bool,
-) {
-    let mut ctx = super::query::intersect_context(coherent);
-    // SAFETY: `scene` is committed and alive for the call; `valid` is 32-byte
-    // aligned; `rh` as the caller guarantees; `ctx` initialised as
-    // rtcInitIntersectContext would.
-    unsafe { ffi::rtcIntersect8(valid.0.as_ptr(), scene.raw(), &mut ctx, rh) };
-}
-
-/// `rtcIntersect8` on `rh` for the lanes `valid` marks.
-///
-/// # Safety
-/// As for the Embree 3 version.
-#[cfg(embree4)]
-pub(super) unsafe fn raw_intersect8(
-    scene: &Scene,
-    valid: &Valid8,
-    rh: *mut ffi::RTCRayHit8,
-    coherent: bool,
-) {
-    let mut args = super::query::intersect_arguments(coherent);
-    // SAFETY: as in the Embree 3 version, with `args` initialised as
-    // rtcInitIntersectArguments would.
-    unsafe { ffi::rtcIntersect8(valid.0.as_ptr(), scene.raw(), rh, &mut args) };
-}
-
-/// `rtcOccluded8` on `ray` for the lanes `valid` marks (the coherent flag as
-/// in [`raw_occluded16`]).
-///
-/// # Safety
-/// `ray` points to a writable, 32-byte aligned `RTCRay8` whose active lanes
-/// hold rays Embree accepts (inactive lanes initialised).
-#[cfg(embree3)]
-pub(super) unsafe fn raw_occluded8(
-    scene: &Scene,
-    valid: &Valid8,
-    ray: *mut ffi::RTCRay8,
-    coherent: bool,
-) {
-    let mut ctx = super::query::intersect_context(coherent);
-    // SAFETY: as in `raw_occluded16`, for 8 lanes; Embree writes only `tfar`.
-    unsafe { ffi::rtcOccluded8(valid.0.as_ptr(), scene.raw(), &mut ctx, ray) };
-}
-
-/// `rtcOccluded8` on `ray` for the lanes `valid` marks.
-///
-/// # Safety
-/// As for the Embree 3 version.
-#[cfg(embree4)]
-pub(super) unsafe fn raw_occluded8(
-    scene: &Scene,
-    valid: &Valid8,
-    ray: *mut ffi::RTCRay8,
-    coherent: bool,
-) {
-    let mut args = super::query::occluded_arguments(coherent);
-    // SAFETY: as in the Embree 3 version, with `args` initialised as
-    // rtcInitOccludedArguments would.
-    unsafe { ffi::rtcOccluded8(valid.0.as_ptr(), scene.raw(), ray, &mut args) };
 }
 
 #[cfg(test)]
