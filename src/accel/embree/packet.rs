@@ -17,6 +17,10 @@
 //! an 8-ray buffer and its answers copied back, and a half with no active
 //! lane is not sent at all. The answers are the same rays' answers either
 //! way (`tests::random::packets_agree_with_single_rays`).
+//! `EMBER_EMBREE_PACKET` overrides the choice; its `1` sends the active lanes
+//! one by one through the single-ray queries, to compare the two in whole
+//! renders (on Embree 4.4, AVX2, the halves render the bench box in 0.80–0.92×
+//! the single rays' time).
 //!
 //! # Why occlusion packets never carry the coherent hint
 //!
