@@ -172,13 +172,23 @@ impl PathTracer {
         }
     }
 
-    /// Whether the vertex reached after `depth` bounces may bounce again.
+    /// Whether the vertex reached after `depth` bounces may bounce again:
+    /// `depth <` [`bounce_limit`](Self::bounce_limit).
     #[inline]
     pub(super) fn may_bounce(&self, depth: u32) -> bool {
-        if depth >= MAX_BOUNCES {
-            return false;
+        depth < self.bounce_limit()
+    }
+
+    /// The depths that may bounce again are those below this: never
+    /// [`MAX_BOUNCES`] or more; with Russian roulette no other limit, else
+    /// `max_depth`'s. One comparison, so that the SIMD kernel compares all
+    /// lanes at once.
+    #[inline]
+    pub(super) fn bounce_limit(&self) -> u32 {
+        match self.max_depth {
+            Some(d) if !self.rr => d.min(MAX_BOUNCES),
+            _ => MAX_BOUNCES,
         }
-        self.rr || self.max_depth.is_none_or(|d| depth < d)
     }
 }
 

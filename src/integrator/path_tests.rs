@@ -91,3 +91,38 @@ fn power_heuristic_weights_sum_to_one() {
     assert_eq!(power_heuristic(f32::INFINITY, 1.0), 1.0);
     assert_eq!(power_heuristic(0.0, 0.0), 0.0);
 }
+
+#[test]
+fn the_bounce_limit_is_the_depth_rule() {
+    // The rule `may_bounce` (and the SIMD kernel's lane-wise comparison)
+    // stands for: never MAX_BOUNCES or more; with roulette no other limit,
+    // else max_depth's.
+    let rule = |t: &PathTracer, depth: u32| {
+        depth < MAX_BOUNCES && (t.rr || t.max_depth.is_none_or(|d| depth < d))
+    };
+    let base = PathTracer::new(PathTracingParams::default(), 3, &PathOverrides::default());
+    for max_depth in [
+        None,
+        Some(0),
+        Some(1),
+        Some(5),
+        Some(MAX_BOUNCES + 7),
+        Some(u32::MAX),
+    ] {
+        for rr in [false, true] {
+            let t = PathTracer {
+                max_depth,
+                rr,
+                ..base
+            };
+            for depth in [0, 1, 4, 5, 6, MAX_BOUNCES - 1, MAX_BOUNCES, u32::MAX] {
+                assert_eq!(
+                    t.may_bounce(depth),
+                    rule(&t, depth),
+                    "{max_depth:?} {rr} {depth}"
+                );
+                assert_eq!(depth < t.bounce_limit(), rule(&t, depth));
+            }
+        }
+    }
+}

@@ -7,6 +7,11 @@ use crate::math::lanes::{F32s, LANES, Mask, V3s};
 use crate::math::{AliasTable, PI, luminance, warp};
 use glam::{Affine3A, Vec2, Vec3};
 
+/// Mesh lights of at most this many triangles are read lane-wise by one
+/// select per triangle ([`MeshLight::triangle_lanes`]); with 16 lanes a
+/// select of a triangle costs about what reading two lanes one by one does.
+pub const FEW_TRIANGLES: usize = 8;
+
 /// A triangle-mesh emitter in world space.
 ///
 /// Emission is one-sided by default: each triangle emits on the side of its
@@ -86,8 +91,10 @@ impl MeshLight {
 
     /// The triangles `tri` of the lanes `these` into `corners` and `normals`
     /// (the other lanes are left as they are): [`triangle`](Self::triangle)
-    /// lane-wise, as selects rather than per-lane branches and stores. An
-    /// index past the last triangle reads the last one (picks never are).
+    /// lane-wise. An index past the last triangle reads the last one (picks
+    /// never are). A light of at most [`FEW_TRIANGLES`] triangles (a quad is
+    /// two) is read as one select over all lanes per triangle; a larger one
+    /// lane by lane. Both copy the same numbers.
     #[inline(always)]
     pub fn triangle_lanes(
         &self,
@@ -97,6 +104,50 @@ impl MeshLight {
         normals: &mut V3s,
     ) {
         let n = self.tris.len().min(self.normals.len());
+        if n <= FEW_TRIANGLES {
+            self.few_triangle_lanes(n, tri, these, corners, normals);
+        } else {
+            self.triangle_lanes_one_by_one(n, tri, these, corners, normals);
+        }
+    }
+
+    /// [`triangle_lanes`](Self::triangle_lanes) for the first `n` (at most
+    /// [`FEW_TRIANGLES`]) triangles: each one's corners and normal go to its
+    /// lanes as selects. Per lane-by-lane reads it took 11 % of the path
+    /// kernel's time on the bench box, whose light is a quad.
+    #[inline(always)]
+    fn few_triangle_lanes(
+        &self,
+        n: usize,
+        tri: &[u32; LANES],
+        these: Mask,
+        corners: &mut [V3s; 3],
+        normals: &mut V3s,
+    ) {
+        let Some(last) = n.checked_sub(1) else {
+            return;
+        };
+        let clamped: [u32; LANES] = std::array::from_fn(|k| tri[k].min(last as u32));
+        for (j, (t, m)) in self.tris[..n].iter().zip(&self.normals[..n]).enumerate() {
+            let on = these & Mask::from_fn(|k| clamped[k] == j as u32);
+            for (q, p) in corners.iter_mut().zip(t) {
+                *q = on.select3(V3s::from_vec3(*p), *q);
+            }
+            *normals = on.select3(V3s::from_vec3(*m), *normals);
+        }
+    }
+
+    /// [`triangle_lanes`](Self::triangle_lanes) lane by lane, as selects
+    /// rather than per-lane branches and stores.
+    #[inline(always)]
+    fn triangle_lanes_one_by_one(
+        &self,
+        n: usize,
+        tri: &[u32; LANES],
+        these: Mask,
+        corners: &mut [V3s; 3],
+        normals: &mut V3s,
+    ) {
         let (Some(last), tris, ns) = (n.checked_sub(1), &self.tris[..n], &self.normals[..n]) else {
             return;
         };
@@ -178,5 +229,58 @@ impl LightSource for MeshLight {
 
     fn can_be_hit(&self) -> bool {
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Rng;
+
+    /// A fan of `n` triangles of different sizes around the origin.
+    fn fan(n: u32) -> MeshLight {
+        let mut mesh = TriangleMesh {
+            positions: vec![Vec3::ZERO],
+            ..Default::default()
+        };
+        for k in 0..=n {
+            let a = k as f32 * 0.3;
+            mesh.positions
+                .push(Vec3::new(a.cos(), a.sin(), 0.1 * a) * (1.0 + a));
+        }
+        mesh.indices = (1..=n).map(|k| [0, k, k + 1]).collect();
+        MeshLight::new(&mesh, &Affine3A::IDENTITY, Vec3::ONE, false).unwrap()
+    }
+
+    #[test]
+    fn triangle_lanes_read_each_lanes_triangle_and_keep_the_others() {
+        let mut rng = Rng::new(7, 0);
+        for n in [1, 2, FEW_TRIANGLES as u32, FEW_TRIANGLES as u32 + 1, 40] {
+            let light = fan(n);
+            assert_eq!(light.triangle_count(), n as usize);
+            for _ in 0..50 {
+                // Indices past the last triangle included (they read the last).
+                let tri: [u32; LANES] =
+                    std::array::from_fn(|_| (rng.next_f32() * (n + 3) as f32) as u32);
+                let these = Mask::from_fn(|_| rng.next_f32() < 0.7);
+                let stale = V3s::splat(-7.0);
+                let (mut q, mut qn) = ([stale; 3], stale);
+                light.triangle_lanes(&tri, these, &mut q, &mut qn);
+                for (k, &t) in tri.iter().enumerate() {
+                    let (c, m) = if these.get(k) {
+                        light.triangle((t as usize).min(n as usize - 1))
+                    } else {
+                        ([stale.lane(k); 3], stale.lane(k))
+                    };
+                    for (q, c) in q.iter().zip(c) {
+                        assert_eq!(
+                            q.lane(k).to_array().map(f32::to_bits),
+                            c.to_array().map(f32::to_bits)
+                        );
+                    }
+                    assert_eq!(qn.lane(k), m, "{n} triangles, lane {k}");
+                }
+            }
+        }
     }
 }

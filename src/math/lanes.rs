@@ -237,6 +237,19 @@ impl Mask {
         self.0[i] != 0
     }
 
+    /// Lane `i` (`i < LANES`) as bits: all ones for true, zeros for false,
+    /// for blends of integer lanes without branches.
+    #[inline(always)]
+    pub fn bits(&self, i: usize) -> u32 {
+        self.0[i]
+    }
+
+    /// [`bits`](Self::bits) widened to 64 bits.
+    #[inline(always)]
+    pub fn bits64(&self, i: usize) -> u64 {
+        self.0[i] as i32 as i64 as u64
+    }
+
     /// Sets lane `i` (`i < LANES`) to `b`.
     #[inline(always)]
     pub fn set(&mut self, i: usize, b: bool) {

@@ -256,13 +256,13 @@ impl Wave {
 
     /// Drops the paths that ended from the live list, keeping the order.
     fn keep_live(&mut self) {
+        // Written whether kept or not, so that the loop has no branch to
+        // mispredict: a dropped index is overwritten by the next kept one.
         let mut kept = 0;
         for k in 0..self.live_count {
             let i = self.live[k];
-            if self.paths[i as usize].alive {
-                self.live[kept] = i;
-                kept += 1;
-            }
+            self.live[kept] = i;
+            kept += usize::from(self.paths[i as usize].alive);
         }
         self.live_count = kept;
     }
@@ -310,6 +310,30 @@ fn vertex(
 mod tests {
     use super::{WAVE, wave_size};
     use crate::math::lanes::LANES;
+
+    #[test]
+    fn keep_live_drops_the_ended_paths_in_order() {
+        let mut scratch = super::WaveScratch::new();
+        let wave = &mut scratch.wave;
+        for (len, ended) in [
+            (1, vec![0]),
+            (5, vec![]),
+            (WAVE, vec![0, 3, 4, 200, WAVE - 1]),
+        ] {
+            wave.len = len;
+            wave.live_count = len;
+            for i in 0..len {
+                wave.live[i] = i as u8;
+                wave.paths[i].alive = !ended.contains(&i);
+            }
+            wave.keep_live();
+            let want: Vec<u8> = (0..len)
+                .filter(|i| !ended.contains(i))
+                .map(|i| i as u8)
+                .collect();
+            assert_eq!(&wave.live[..wave.live_count], &want[..]);
+        }
+    }
 
     #[test]
     fn a_threads_wave_and_queues_stay_small() {

@@ -287,7 +287,8 @@ pub fn shade<const SPECIAL: bool>(v: &mut VertexLanes, params: &KernelParams<'_>
     } else {
         BranchLanes::none()
     };
-    let bounce = Mask::from_fn(|i| tracer.may_bounce(v.depth[i]));
+    let limit = tracer.bounce_limit();
+    let bounce = Mask::from_fn(|i| v.depth[i] < limit);
     sample_ld::<SPECIAL>(v, &s, &branches, live & bounce, live & !bounce, params);
     let (continues, scale) = roulette(v, live, bounce, emitted, tracer);
     v.shadow_c = v.shadow_c.scale(scale);
@@ -742,7 +743,8 @@ fn roulette(
             ((p.x + p.y + p.z) / 3.0).min(one)
         }
         Roulette::Unbiased => {
-            let deep = Mask::from_fn(|i| v.depth[i] >= tracer.rr_depth);
+            let rr_depth = tracer.rr_depth;
+            let deep = Mask::from_fn(|i| v.depth[i] >= rr_depth);
             let b = v.beta;
             deep.select(b.x.max(b.y).max(b.z).min(one), one)
         }
@@ -1026,8 +1028,9 @@ fn continue_path<const SPECIAL: bool>(
     v.prev_p = ok.select3(s.p, v.prev_p);
     v.origin = ok.select3(offset_origin(s, wi, params.eps), v.origin);
     v.dir = ok.select3(wi, v.dir);
-    for i in ok.lanes() {
-        v.depth[i] += 1;
+    // One more bounce in the lanes of `ok`, without a branch per lane.
+    for (i, depth) in v.depth.iter_mut().enumerate() {
+        *depth += ok.bits(i) & 1;
     }
     v.alive = ok;
 }
