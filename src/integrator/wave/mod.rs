@@ -256,13 +256,13 @@ impl Wave {
 
     /// Drops the paths that ended from the live list, keeping the order.
     fn keep_live(&mut self) {
-        // Written whether kept or not, so that the loop has no branch to
-        // mispredict: a dropped index is overwritten by the next kept one.
         let mut kept = 0;
         for k in 0..self.live_count {
             let i = self.live[k];
-            self.live[kept] = i;
-            kept += usize::from(self.paths[i as usize].alive);
+            if self.paths[i as usize].alive {
+                self.live[kept] = i;
+                kept += 1;
+            }
         }
         self.live_count = kept;
     }
