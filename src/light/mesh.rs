@@ -8,8 +8,9 @@ use crate::math::{AliasTable, PI, luminance, warp};
 use glam::{Affine3A, Vec2, Vec3};
 
 /// Mesh lights of at most this many triangles are read lane-wise by one
-/// select per triangle ([`MeshLight::triangle_lanes`]); with 16 lanes a
-/// select of a triangle costs about what reading two lanes one by one does.
+/// select per triangle ([`MeshLight::triangle_lanes`]). The bound is an
+/// estimate, not a measured crossover: with 16 lanes one triangle's selects
+/// take about as many instructions as reading two lanes one by one.
 pub const FEW_TRIANGLES: usize = 8;
 
 /// A triangle-mesh emitter in world space.
@@ -93,8 +94,9 @@ impl MeshLight {
     /// (the other lanes are left as they are): [`triangle`](Self::triangle)
     /// lane-wise. An index past the last triangle reads the last one (picks
     /// never are). A light of at most [`FEW_TRIANGLES`] triangles (a quad is
-    /// two) is read as one select over all lanes per triangle; a larger one
-    /// lane by lane. Both copy the same numbers.
+    /// two) is read as one select over all lanes per triangle: lane-by-lane
+    /// reads of the bench box's quad light took 11 % of the path kernel's
+    /// time. A larger light is read lane by lane. Both copy the same numbers.
     #[inline(always)]
     pub fn triangle_lanes(
         &self,
@@ -104,55 +106,23 @@ impl MeshLight {
         normals: &mut V3s,
     ) {
         let n = self.tris.len().min(self.normals.len());
-        if n <= FEW_TRIANGLES {
-            self.few_triangle_lanes(n, tri, these, corners, normals);
-        } else {
-            self.triangle_lanes_one_by_one(n, tri, these, corners, normals);
-        }
-    }
-
-    /// [`triangle_lanes`](Self::triangle_lanes) for the first `n` (at most
-    /// [`FEW_TRIANGLES`]) triangles: each one's corners and normal go to its
-    /// lanes as selects. Per lane-by-lane reads it took 11 % of the path
-    /// kernel's time on the bench box, whose light is a quad.
-    #[inline(always)]
-    fn few_triangle_lanes(
-        &self,
-        n: usize,
-        tri: &[u32; LANES],
-        these: Mask,
-        corners: &mut [V3s; 3],
-        normals: &mut V3s,
-    ) {
-        let Some(last) = n.checked_sub(1) else {
-            return;
-        };
-        let clamped: [u32; LANES] = std::array::from_fn(|k| tri[k].min(last as u32));
-        for (j, (t, m)) in self.tris[..n].iter().zip(&self.normals[..n]).enumerate() {
-            let on = these & Mask::from_fn(|k| clamped[k] == j as u32);
-            for (q, p) in corners.iter_mut().zip(t) {
-                *q = on.select3(V3s::from_vec3(*p), *q);
-            }
-            *normals = on.select3(V3s::from_vec3(*m), *normals);
-        }
-    }
-
-    /// [`triangle_lanes`](Self::triangle_lanes) lane by lane, as selects
-    /// rather than per-lane branches and stores.
-    #[inline(always)]
-    fn triangle_lanes_one_by_one(
-        &self,
-        n: usize,
-        tri: &[u32; LANES],
-        these: Mask,
-        corners: &mut [V3s; 3],
-        normals: &mut V3s,
-    ) {
         let (Some(last), tris, ns) = (n.checked_sub(1), &self.tris[..n], &self.normals[..n]) else {
             return;
         };
-        for (k, &t) in tri.iter().enumerate() {
-            let t = (t as usize).min(last);
+        let clamped: [u32; LANES] = std::array::from_fn(|k| tri[k].min(last as u32));
+        if n <= FEW_TRIANGLES {
+            for (j, (t, m)) in tris.iter().zip(ns).enumerate() {
+                let on = these & Mask::from_fn(|k| clamped[k] == j as u32);
+                for (q, p) in corners.iter_mut().zip(t) {
+                    *q = on.select3(V3s::from_vec3(*p), *q);
+                }
+                *normals = on.select3(V3s::from_vec3(*m), *normals);
+            }
+            return;
+        }
+        // Lane by lane, as selects rather than per-lane branches and stores.
+        for (k, &t) in clamped.iter().enumerate() {
+            let t = t as usize;
             let on = these.get(k);
             for (q, p) in corners.iter_mut().zip(&tris[t]) {
                 q.x.0[k] = if on { p.x } else { q.x.0[k] };

@@ -90,8 +90,8 @@ impl RngLanes {
             // next draw's load of the state cannot take its value from (a
             // store-forwarding stall of every draw after the first: 12 % of
             // the path kernel's time on an AVX2 CPU).
-            let keep = mask.bits64(i);
-            self.state[i] = (next & keep) | (old & !keep);
+            let advance = mask.bits64(i);
+            self.state[i] = (next & advance) | (old & !advance);
             let x = (bits >> 8) as f32 * (1.0 / (1u32 << 24) as f32);
             r[i] = f32::from_bits(x.to_bits() & mask.bits(i));
         }

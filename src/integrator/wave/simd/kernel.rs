@@ -743,8 +743,7 @@ fn roulette(
             ((p.x + p.y + p.z) / 3.0).min(one)
         }
         Roulette::Unbiased => {
-            let rr_depth = tracer.rr_depth;
-            let deep = Mask::from_fn(|i| v.depth[i] >= rr_depth);
+            let deep = Mask::from_fn(|i| v.depth[i] >= tracer.rr_depth);
             let b = v.beta;
             deep.select(b.x.max(b.y).max(b.z).min(one), one)
         }
